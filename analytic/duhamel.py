@@ -1,0 +1,121 @@
+"""Closed-form Duhamel integrals of eq. (8) for exponential forcing.
+
+A mode shape on a stretch of uniform foundation is a sum of exponentials
+``c exp(rho (xi - anchor))`` (trigonometric terms as complex exponentials,
+hyperbolic terms anchored at the end they grow towards, so every factor has
+modulus <= 1). Under a load moving at constant speed the modal force is then a
+sum of ``exp(e0 + s tau)``, and the modal coordinate of
+
+    q'' + 2 a q' + omega^2 q = exp(e0 + s tau),   q(0) = q'(0) = 0
+
+is the second divided difference of ``z -> exp(z tau)`` over the forcing
+exponent s and the two roots r1, r2 = -a +- sqrt(a^2 - omega^2):
+
+    q = exp(e0) g[s, r1, r2],   q' = s q + exp(e0) g[r1, r2].
+
+Written as ``(g[s, r1] - g[r1, r2]) / (s - r2)`` with r1 the root nearer to s,
+and ``g[s, r1]`` through expm1, it stays accurate at and near resonance
+(s = r1, the undamped resonance of eq. (8)), for critically damped (r1 = r2)
+and over-damped modes, and never forms a large exponential. The same functions
+give the free vibration after the load has left (:func:`free`).
+
+>>> import numpy as np
+>>> q, dq = forced(1j, 0.0, 0.0, 1.0, np.pi)   # resonance: q = (sin t - t cos t)/2 + i(...)
+>>> round(q.real, 12) == round(0.5 * np.pi, 12)
+True
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def damped_pair(a, omega2, tau):
+    """``C = exp(-a tau) cos(b tau)`` and ``S = exp(-a tau) sin(b tau)/b``, b^2 = omega^2 - a^2.
+
+    Valid for under-damped (b real), critically damped (S = tau exp(-a tau)) and
+    over-damped modes (b imaginary: hyperbolic, written as decaying exponentials).
+    """
+    a, omega2, tau = np.broadcast_arrays(*(np.asarray(v, float) for v in (a, omega2, tau)))
+    b2 = omega2 - a * a
+    under = b2 >= 0.0
+    b = np.sqrt(np.where(under, b2, 0.0))
+    beta = np.sqrt(np.where(under, 0.0, -b2))
+    decay = np.exp(-a * tau)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        C_u = decay * np.cos(b * tau)
+        S_u = np.where(b * tau > 0.0, decay * np.sin(b * tau) / np.where(b > 0, b, 1.0), tau * decay)
+        # over-damped: a - beta = omega^2/(a + beta) avoids cancellation for heavy damping
+        slow = np.exp(-tau * omega2 / np.where(a + beta > 0, a + beta, 1.0))
+        fast = np.exp(-(a + beta) * tau)
+        C_o = 0.5 * (slow + fast)
+        S_o = np.where(beta * tau > 0.0, slow * (-np.expm1(-2.0 * beta * tau)) /
+                       (2.0 * np.where(beta > 0, beta, 1.0)), tau * decay)
+    return np.where(under, C_u, C_o), np.where(under, S_u, S_o)
+
+
+def roots(a, omega2):
+    """The two characteristic roots r = -a +- sqrt(a^2 - omega^2), complex dtype."""
+    a = np.asarray(a, float)
+    omega2 = np.asarray(omega2, float)
+    b2 = omega2 - a * a
+    b = np.sqrt(np.abs(b2))
+    under = b2 >= 0
+    plus = np.where(under, -a + 1j * b, -omega2 / np.where(a + b > 0, a + b, 1.0) + 0j)
+    minus = np.where(under, -a - 1j * b, -(a + b) + 0j)
+    return plus, minus
+
+
+def expm1_complex(z):
+    """exp(z) - 1 for complex z without cancellation near z = 0."""
+    z = np.asarray(z, complex)
+    x, y = z.real, z.imag
+    with np.errstate(over="ignore", invalid="ignore"):
+        real = np.expm1(x) * np.cos(y) - 2.0 * np.sin(0.5 * y) ** 2
+        imag = np.exp(x) * np.sin(y)
+    return real + 1j * imag
+
+
+def phi1(z):
+    """(exp(z) - 1)/z, equal to 1 at z = 0."""
+    z = np.asarray(z, complex)
+    small = np.abs(z) < 1e-8
+    safe = np.where(small, 1.0, z)
+    return np.where(small, 1.0 + 0.5 * z, expm1_complex(safe) / safe)
+
+
+def forced(s, e0, a, omega2, tau):
+    """Response (q, q') at tau >= 0 to the force exp(e0 + s tau) from rest at tau = 0.
+
+    All arguments broadcast. ``s`` and ``e0`` may be complex; ``a`` >= 0 and
+    ``omega2`` > 0 are real. The caller keeps Re(e0 + s tau) <= 0 over the
+    interval where the force acts (the scaled mode-shape terms guarantee it).
+    """
+    s = np.asarray(s, complex)
+    e0 = np.asarray(e0, complex)
+    tau = np.asarray(tau, float)
+    rp, rm = roots(a, omega2)
+    near_plus = np.abs(s - rp) <= np.abs(s - rm)
+    r1 = np.where(near_plus, rp, rm)
+    r2 = np.where(near_plus, rm, rp)
+    _, S = damped_pair(a, omega2, tau)
+    z = (s - r1) * tau
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        # g[s, r1] * exp(e0): expm1 form unless exp(z) itself would be large
+        g1_small = np.exp(e0 + r1 * tau) * tau * phi1(np.where(z.real < 1.0, z, 0.0))
+        g1_large = (np.exp(e0 + s * tau) - np.exp(e0 + r1 * tau)) / np.where(z.real < 1.0, 1.0, s - r1)
+        g1 = np.where(z.real < 1.0, g1_small, g1_large)
+        eS = np.exp(e0) * S
+        d2 = s - r2
+        degenerate = np.abs(d2 * tau) < 1e-7  # s = r1 = r2: critical damping at resonance
+        q = np.where(degenerate, 0.5 * tau * tau * np.exp(e0 + s * tau),
+                     (g1 - eS) / np.where(degenerate, 1.0, d2))
+    dq = s * q + eS
+    return q, dq
+
+
+def free(q0, dq0, a, omega2, tau):
+    """Free vibration (q, q') at tau >= 0 from the state (q0, dq0) at tau = 0."""
+    C, S = damped_pair(a, omega2, tau)
+    q = q0 * (C + a * S) + dq0 * S
+    dq = dq0 * (C - a * S) - q0 * omega2 * S
+    return q, dq

@@ -1,0 +1,128 @@
+"""Section 2: a finite beam on a homogeneous Winkler foundation under a moving force.
+
+Modes of eqs (6), (10)-(15) for pinned-pinned, clamped-clamped and cantilever
+beams (clamped at either end), the Duhamel integral (8) in closed form
+(:mod:`analytic.duhamel`) and free vibration once the load has left the beam.
+
+The hyperbolic parts of eq. (6) are rewritten with decaying exponentials: for
+the clamped family ``-sinh z - B cosh z = E exp(-lambda (1 - x/L)) + F exp(-lambda x/L)``
+with ``E = -(1 + B) e^lambda / 2`` computed from a cancellation-free quotient,
+so 5000 and more modes stay finite and accurate.
+
+>>> from cases import load
+>>> case = load("homogeneous_pinned")
+>>> lam, _ = roots(("pinned", "pinned"), 3)
+>>> [round(v / 3.141592653589793, 12) for v in lam]
+[1.0, 2.0, 3.0]
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from cases import Case, CaseError, Run, RunResult, winkler_beta
+from cases import numerics as num
+
+from . import modal
+
+METHOD = "homogeneous"
+_FAMILIES = {("pinned", "pinned"): "pp", ("clamped", "clamped"): "cc",
+             ("clamped", "free"): "cf", ("free", "clamped"): "fc"}
+
+
+def roots(supports: tuple[str, str], n: int):
+    """lambda_j, j = 1..n, of eqs (11), (12) or (14), and B_j of eqs (13), (15)."""
+    family = _family(supports)
+    j = np.arange(1, n + 1, dtype=float)
+    if family == "pp":
+        return j * np.pi, np.zeros(n)
+    sign = 1.0 if family == "cc" else -1.0  # cos(l) = sign * sech(l)
+    lam = (j + 0.5) * np.pi if family == "cc" else (j - 0.5) * np.pi
+    for _ in range(60):
+        sech = 1.0 / np.cosh(np.minimum(lam, 700.0))
+        f = np.cos(lam) - sign * sech
+        df = -np.sin(lam) + sign * sech * np.tanh(lam)
+        step = f / df
+        lam = lam - step
+        if np.all(np.abs(step) <= 4e-16 * lam):
+            break
+    else:
+        raise RuntimeError(f"{METHOD}: characteristic roots did not converge")
+    sech = 1.0 / np.cosh(np.minimum(lam, 700.0))
+    if family == "cc":
+        B = (np.tanh(lam) - np.sin(lam) * sech) / (np.cos(lam) * sech - 1.0)
+    else:
+        B = -(np.sin(lam) * sech + np.tanh(lam)) / (np.cos(lam) * sech + 1.0)
+    return lam, B
+
+
+def modes(case: Case, n: int, method: str = METHOD) -> modal.ModeSet:
+    """The first n modes of the homogeneous beam, unit modal mass, as scaled terms."""
+    if not case.homogeneous:
+        raise CaseError(f"{method}: the foundation is not homogeneous "
+                        f"(k = {', '.join(f'{s.k:g}' for s in case.foundation)} N/m^2); "
+                        "use global-modes or half-beams")
+    supports = (case.supports.left, case.supports.right)
+    family = _family(supports, method)
+    L, mu, EI, k = case.length, case.beam.mu, case.beam.EI, case.foundation[0].k
+    lam, B = roots(supports, n)
+    kappa = lam / L
+    omega2 = kappa**4 * EI / mu + k / mu  # eq. (10)
+    zero = np.zeros(n)
+    if family == "pp":
+        norm = np.sqrt(2.0 / (mu * L))
+        c = np.full((n, 1), -1j * norm)  # sin z = Re(-i e^{iz})
+        rho = (1j * kappa)[:, None]
+        anchor = zero[:, None]
+    else:
+        e = np.exp(-lam)
+        if family in ("cc",):
+            one_plus_B_e = (np.cos(lam) - np.sin(lam) - e) / (e * np.cos(lam) - 0.5 * (1.0 + e * e))
+        else:
+            one_plus_B_e = (np.cos(lam) - np.sin(lam) + e) / (e * np.cos(lam) + 0.5 * (1.0 + e * e))
+        E = -0.5 * one_plus_B_e
+        F = 0.5 * (1.0 - B)
+        norm = 1.0 / np.sqrt(mu * L * B * B)  # int phi^2 dx = B^2 L for this form
+        c = np.stack([B - 1j, E + 0j, F + 0j], axis=1) * norm[:, None]
+        rho = np.stack([1j * kappa, kappa + 0j, -kappa + 0j], axis=1)
+        anchor = np.stack([zero, np.full(n, L), zero], axis=1)
+        if family == "fc":  # mirror of the left-clamped cantilever: x -> L - x
+            rho, anchor = -rho, L - anchor
+    a = modal.modal_damping(case, omega2, method)
+    return modal.ModeSet(omega2, a, [modal.SegmentTerms(0.0, L, c, rho, anchor)])
+
+
+def default_modes(case: Case, v: float) -> int:
+    """Modes up to a wavenumber 25 times the largest of the static and moving-load ones."""
+    kmax = max(s.k for s in case.foundation)
+    kappa = max(winkler_beta(case.beam, kmax) * np.sqrt(2.0), v * np.sqrt(case.beam.mu / case.beam.EI))
+    return int(max(50, np.ceil(25.0 * kappa * case.length / np.pi)))
+
+
+def solve(case: Case, run: Run, numerics: dict | None = None) -> RunResult:
+    """Snapshots of w(x) at the run's load positions (the ``run`` contract)."""
+    t0 = time.perf_counter()
+    opts = num.options(numerics, METHOD, {"modes": None, "points": 4001})
+    _family((case.supports.left, case.supports.right))
+    modal.modal_damping(case, np.ones(1), METHOD)
+    if run.v <= 0:
+        raise CaseError(f"{METHOD}: v must be positive, got {run.v!r}")
+    n = num.positive_int(opts, "modes", METHOD, default=default_modes(case, run.v))
+    points = num.positive_int(opts, "points", METHOD, minimum=2)
+    ms = modes(case, n)
+    x = np.linspace(0.0, case.length, points)
+    times = [case.time_at(p, run.v) for p in run.positions]
+    w, change = modal.tail_estimate(ms, case, run.v, x, times)
+    return RunResult(method=METHOD, v=run.v, x=case.from_left(x), positions=np.asarray(run.positions),
+                     w=w, runtime_s=time.perf_counter() - t0,
+                     numerics={"modes": n, "points": points}, convergence=change)
+
+
+def _family(supports, method=METHOD):
+    try:
+        return _FAMILIES[tuple(supports)]
+    except KeyError:
+        raise CaseError(f"{method}: supports {supports[0]}-{supports[1]} have no closed form in "
+                        "Section 2 (pinned-pinned, clamped-clamped, clamped-free, free-clamped); "
+                        "use global-modes") from None

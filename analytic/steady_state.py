@@ -1,0 +1,140 @@
+"""Steady state of an infinite homogeneous beam under a moving force.
+
+In the moving frame xi = x - v t the deflection obeys
+
+    EI w'''' + mu v^2 w'' - c v w' + k w = P delta(xi),
+
+and by residues, with Q(r) = EI r^4 + mu v^2 r^2 - c v r + k,
+
+    w(xi) =  P sum_{Re r < 0} exp(r xi) / Q'(r)   (xi >= 0, ahead of the load)
+    w(xi) = -P sum_{Re r > 0} exp(r xi) / Q'(r)   (xi <  0, behind it).
+
+With c > 0 no root lies on the imaginary axis, at any speed. With c = 0 that
+holds only below v_cr = (4 k EI / mu^2)^(1/4): at and above it there is no
+steady state, and :func:`roots` raises unless the radiation condition (the
+limit c -> 0+) is asked for explicitly.
+
+>>> from cases import Beam
+>>> beam = Beam(E=210e9, I=6110e-8, mu=119.87)
+>>> w0 = deflection(beam, 20e6, 0.0, 0.0, 1.0, [0.0])[0]   # static: P beta / (2 k)
+>>> round(w0 / ((20e6 / (4 * beam.EI)) ** 0.25 / (2 * 20e6)), 12)
+1.0
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from cases import Beam, Case, CaseError, Run, RunResult, critical_velocity
+from cases import numerics as num
+
+METHOD = "steady-state"
+
+
+def roots(beam: Beam, k: float, v: float, c: float = 0.0, radiation: bool = False):
+    """The four roots of Q and their side: (r, ahead) with ahead[i] true where r_i decays for xi > 0."""
+    if k <= 0:
+        raise CaseError(f"{METHOD}: k must be positive for a steady state, got {k!r}")
+    EI, mu = beam.EI, beam.mu
+    r = np.roots([1.0, 0.0, mu * v * v / EI, -c * v / EI, k / EI]).astype(complex)
+    vcr = critical_velocity(beam, k)
+    if c == 0.0 and abs(v / vcr - 1.0) <= 1e-10:
+        raise CaseError(f"{METHOD}: v = {v:g} m/s is the critical velocity {vcr:g} m/s; "
+                        "the undamped response is unbounded there")
+    if c == 0.0 and v > vcr:
+        if not radiation:
+            raise CaseError(f"{METHOD}: no steady state without damping at v = {v:g} m/s "
+                            f">= v_cr = {vcr:g} m/s (add damping c, or request the radiation limit)")
+        r = 1j * r.imag  # above v_cr all four roots lie on the imaginary axis
+        dQ = 4 * EI * r**3 + 2 * mu * v * v * r
+        ahead = (v * r / dQ).real < 0  # d(Re r)/dc: the half-plane each root enters as c -> 0+
+    else:
+        ahead = r.real < 0
+    if ahead.sum() != 2:
+        raise CaseError(f"{METHOD}: root classification failed at v = {v:g} m/s (roots {r})")
+    return r, ahead
+
+
+def deflection(beam: Beam, k: float, v: float, c: float, P: float, xi, radiation: bool = False):
+    """w(xi), xi = x - v t (m, ahead of the load positive), downward positive."""
+    xi = np.asarray(xi, float)
+    r, ahead = roots(beam, k, v, c, radiation)
+    dQ = 4 * beam.EI * r**3 + 2 * beam.mu * v * v * r - c * v
+    out = np.zeros(xi.shape)
+    front = xi >= 0
+    with np.errstate(over="ignore"):
+        terms = np.exp(r[:, None] * xi.ravel()[None, :]) / dQ[:, None]
+    terms = terms.reshape((4,) + xi.shape)
+    out = np.where(front, P * terms[ahead].sum(axis=0).real, -P * terms[~ahead].sum(axis=0).real)
+    return out
+
+
+def extremes(beam: Beam, k: float, v: float, c: float, P: float, radiation: bool = False):
+    """(max downward w, max upward -w) of the steady-state shape, both in m.
+
+    The shape is scanned over the span where every term has decayed by e^-40
+    (capped) at 60 samples per shortest wavelength, then each extreme is polished
+    by Newton steps on w'(xi) = 0.
+    """
+    r, ahead = roots(beam, k, v, c, radiation)
+    decay = np.abs(r.real)
+    decay = decay[decay > 0]
+    scale = (k / beam.EI) ** 0.25
+    reach = 40.0 / decay.min() if decay.size else 200.0 / scale
+    reach = min(reach, 400.0 / scale)
+    wave = max(np.abs(r).max(), scale)
+    n = int(min(400_000, max(2001, 60 * wave * 2 * reach / (2 * np.pi))))
+    xi = np.linspace(-reach, reach, n)
+    w = deflection(beam, k, v, c, P, xi, radiation)
+    out = []
+    for sign in (1.0, -1.0):
+        i = int(np.argmax(sign * w))
+        x0 = xi[i]
+        best = sign * w[i]
+        if 0 < i < n - 1 and x0 != 0.0:
+            x = x0
+            for _ in range(8):  # Newton on w' = 0 within the bracketing cell
+                d1, d2 = _derivatives(beam, k, v, c, P, x, r, ahead)
+                if d2 == 0:
+                    break
+                x_new = x - d1 / d2
+                if not (xi[i - 1] <= x_new <= xi[i + 1]):
+                    break
+                x = x_new
+            val = sign * float(deflection(beam, k, v, c, P, [x], radiation)[0])
+            best = max(best, val)
+        out.append(max(best, 0.0))
+    return out[0], out[1]
+
+
+def _derivatives(beam, k, v, c, P, x, r, ahead):
+    dQ = 4 * beam.EI * r**3 + 2 * beam.mu * v * v * r - c * v
+    side = ahead if x >= 0 else ~ahead
+    sign = P if x >= 0 else -P
+    e = np.exp(r[side] * x) / dQ[side]
+    return float(sign * (r[side] * e).sum().real), float(sign * (r[side] ** 2 * e).sum().real)
+
+
+def solve(case: Case, run: Run, numerics: dict | None = None) -> RunResult:
+    """Steady-state shape on the stiffness under the load, at each snapshot position."""
+    t0 = time.perf_counter()
+    opts = num.options(numerics, METHOD, {"points": 4001, "radiation": False})
+    points = num.positive_int(opts, "points", METHOD, minimum=2)
+    radiation = bool(opts["radiation"])
+    d = case.damping
+    if d.kind not in ("none", "viscous"):
+        raise CaseError(f"{METHOD}: damping kind {d.kind!r} cannot be represented "
+                        "(the infinite beam takes none or uniform viscous c)")
+    if run.v < 0:
+        raise CaseError(f"{METHOD}: v must be >= 0 (0 = static), got {run.v!r}")
+    x = np.linspace(0.0, case.length, points)
+    rows = []
+    for p in run.positions:
+        xl = case.to_left(p)
+        k = case.foundation[case.segment_at(xl)].k
+        rows.append(deflection(case.beam, k, run.v, d.c, case.load.P,
+                               (x - xl) * case.load.direction, radiation))
+    return RunResult(method=METHOD, v=run.v, x=case.from_left(x), positions=np.asarray(run.positions),
+                     w=np.array(rows), runtime_s=time.perf_counter() - t0,
+                     numerics={"points": points, "radiation": radiation})

@@ -1,0 +1,217 @@
+"""TOML case files -> :class:`~cases.model.Case`, with validation.
+
+Every rejection is a :class:`~cases.model.CaseError` whose message starts with
+the dotted field name and quotes the offending value, e.g.
+``beam.E: must be positive, got -1.0``. Unknown keys are errors, so a typo such
+as ``lenght`` cannot be silently ignored.
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+from .model import SUPPORTS, Beam, Case, CaseError, Damping, Load, Run, Segment, Supports
+
+_TOP_KEYS = {"name", "title", "beam", "foundation", "supports", "load", "damping", "runs", "numerics"}
+_REQUIRED = ("beam", "foundation", "supports", "load")
+
+
+def bundled_names() -> list[str]:
+    """Names of the case files shipped in the ``cases`` package."""
+    return sorted(p.name[:-5] for p in resources.files("cases").iterdir() if p.name.endswith(".toml"))
+
+
+def load(path_or_name) -> Case:
+    """Read a case from a TOML path or the name of a bundled case."""
+    path = _resolve(path_or_name)
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"{path}: not valid TOML ({exc})") from None
+    default = Path(path).stem
+    return from_dict(data, default_name=default)
+
+
+def _resolve(path_or_name) -> Path:
+    p = Path(path_or_name)
+    if p.suffix == ".toml" or p.exists():
+        if not p.is_file():
+            raise CaseError(f"case: no such file {str(p)!r}")
+        return p
+    name = str(path_or_name)
+    bundled = resources.files("cases") / f"{name}.toml"
+    if bundled.is_file():
+        return Path(str(bundled))
+    raise CaseError(f"case: {name!r} is neither a file nor a bundled case "
+                    f"(bundled: {', '.join(bundled_names())})")
+
+
+def from_dict(data: dict, default_name: str = "case") -> Case:
+    """Validate a parsed case dictionary and build the :class:`Case`."""
+    _table(data, "case")
+    _keys(data, _TOP_KEYS, "")
+    for section in _REQUIRED:
+        if section not in data:
+            raise CaseError(f"{section}: missing section")
+    name = _string(data, "name", "", default=default_name)
+    title = _string(data, "title", "", default="")
+
+    b = _table(data["beam"], "beam")
+    _keys(b, {"E", "I", "mu"}, "beam")
+    beam = Beam(E=_number(b, "E", "beam"), I=_number(b, "I", "beam"), mu=_number(b, "mu", "beam"))
+
+    segs = data["foundation"]
+    if not isinstance(segs, list) or not segs:
+        raise CaseError(f"foundation: must be a non-empty list of [[foundation]] tables, got {segs!r}")
+    foundation = []
+    for i, s in enumerate(segs):
+        where = f"foundation[{i}]"
+        _table(s, where)
+        _keys(s, {"length", "k"}, where)
+        foundation.append(Segment(length=_number(s, "length", where),
+                                  k=_number(s, "k", where, minimum=0.0)))
+
+    sp = _table(data["supports"], "supports")
+    _keys(sp, {"left", "right"}, "supports")
+    supports = Supports(left=_support(sp, "left"), right=_support(sp, "right"))
+
+    ld = _table(data["load"], "load")
+    _keys(ld, {"P", "v", "start", "direction"}, "load")
+    direction = _string(ld, "direction", "load", default="right")
+    if direction not in ("right", "left"):
+        raise CaseError(f"load.direction: must be 'right' or 'left', got {direction!r}")
+    start = _number(ld, "start", "load", minimum=-math.inf) if "start" in ld else None
+    load_ = Load(P=_number(ld, "P", "load", minimum=-math.inf), v=_number(ld, "v", "load"),
+                 start=start, direction=1 if direction == "right" else -1)
+
+    damping = _damping(data.get("damping", {}))
+    runs = tuple(_run(r, i) for i, r in enumerate(_list(data.get("runs", []), "runs")))
+    numerics = _numerics(data.get("numerics", {}))
+
+    case = Case(name=name, title=title, beam=beam, foundation=tuple(foundation), supports=supports,
+                load=load_, damping=damping, runs=runs, numerics=numerics)
+    _check_positions(case)
+    return case
+
+
+# -- sections -----------------------------------------------------------------
+def _damping(d) -> Damping:
+    _table(d, "damping")
+    _keys(d, {"c", "log_decrement", "alpha", "beta"}, "damping")
+    values = {k: _number(d, k, "damping", minimum=0.0) for k in d}
+    kinds = [k for k in ("c", "log_decrement") if values.get(k, 0.0) > 0.0]
+    if values.get("alpha", 0.0) > 0.0 or values.get("beta", 0.0) > 0.0:
+        kinds.append("rayleigh")
+    if len(kinds) > 1:
+        raise CaseError(f"damping: give one damping kind, got {', '.join(kinds)}")
+    if not kinds:
+        return Damping()
+    kind = kinds[0]
+    if kind == "c":
+        return Damping(kind="viscous", c=values["c"])
+    if kind == "log_decrement":
+        return Damping(kind="log_decrement", log_decrement=values["log_decrement"])
+    return Damping(kind="rayleigh", alpha=values.get("alpha", 0.0), beta=values.get("beta", 0.0))
+
+
+def _run(r, i) -> Run:
+    where = f"runs[{i}]"
+    _table(r, where)
+    _keys(r, {"v", "positions"}, where)
+    positions = _list(r.get("positions"), f"{where}.positions", required=True)
+    if not positions:
+        raise CaseError(f"{where}.positions: must list at least one load position, got []")
+    pos = tuple(_finite(p, f"{where}.positions[{j}]") for j, p in enumerate(positions))
+    return Run(v=_number(r, "v", where), positions=pos)
+
+
+def _numerics(n) -> dict:
+    _table(n, "numerics")
+    out = {}
+    for method, settings in n.items():
+        where = f"numerics.{method}"
+        _table(settings, where)
+        for key, value in settings.items():
+            if isinstance(value, bool) or isinstance(value, str):
+                continue
+            _finite(value, f"{where}.{key}")
+        out[method] = dict(settings)
+    return out
+
+
+def _check_positions(case: Case) -> None:
+    L = case.length
+    lo, hi = case.from_left(0.0), case.from_left(L)
+    tol = 1e-9 * L
+    if case.load.start is not None and not (lo - tol <= case.load.start <= hi + tol):
+        raise CaseError(f"load.start: {case.load.start} m lies outside the beam [{lo}, {hi}] m")
+    for i, run in enumerate(case.runs):
+        for j, p in enumerate(run.positions):
+            if not (lo - tol <= p <= hi + tol):
+                raise CaseError(f"runs[{i}].positions[{j}]: {p} m lies outside the beam "
+                                f"[{lo}, {hi}] m (positions are relative to the first stiffness change)")
+            case.time_at(p)  # raises if the load never reaches p
+
+
+# -- primitives ---------------------------------------------------------------
+def _table(value, where):
+    if not isinstance(value, dict):
+        raise CaseError(f"{where or 'case'}: must be a table, got {value!r}")
+    return value
+
+
+def _list(value, where, required=False):
+    if value is None and required:
+        raise CaseError(f"{where}: missing")
+    if not isinstance(value, list):
+        raise CaseError(f"{where}: must be a list, got {value!r}")
+    return value
+
+
+def _keys(table, allowed, where):
+    for key in table:
+        if key not in allowed:
+            field = f"{where}.{key}" if where else key
+            raise CaseError(f"{field}: unknown key {key!r} (allowed: {', '.join(sorted(allowed))})")
+
+
+def _finite(value, field) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CaseError(f"{field}: must be a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise CaseError(f"{field}: must be finite, got {value!r}")
+    return value
+
+
+def _number(table, key, where, minimum=None) -> float:
+    """A finite number; positive unless ``minimum`` (inclusive) is given."""
+    field = f"{where}.{key}" if where else key
+    if key not in table:
+        raise CaseError(f"{field}: missing")
+    value = _finite(table[key], field)
+    if minimum is None and value <= 0.0:
+        raise CaseError(f"{field}: must be positive, got {value!r}")
+    if minimum is not None and value < minimum:
+        raise CaseError(f"{field}: must be >= {minimum}, got {value!r}")
+    return value
+
+
+def _string(table, key, where, default):
+    field = f"{where}.{key}" if where else key
+    value = table.get(key, default)
+    if not isinstance(value, str):
+        raise CaseError(f"{field}: must be a string, got {value!r}")
+    return value
+
+
+def _support(table, side):
+    if side not in table:
+        raise CaseError(f"supports.{side}: missing")
+    value = table[side]
+    if value not in SUPPORTS:
+        raise CaseError(f"supports.{side}: unknown support {value!r} (allowed: {', '.join(SUPPORTS)})")
+    return value

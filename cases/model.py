@@ -1,0 +1,187 @@
+"""The problem vocabulary: beam, foundation segments, supports, load, damping.
+
+Everything here is physics in SI units (N, m, s, kg). Numerics (mode counts,
+element sizes, time steps) are kept apart in :attr:`Case.numerics`, so one case
+can be solved at several resolutions.
+
+Positions: inside the code x runs from the beam's left end. Positions a user
+writes (load positions of runs, the load's start point) are measured from the
+first stiffness change, or from the midpoint of a single-segment beam;
+:meth:`Case.to_left` and :meth:`Case.from_left` convert.
+
+>>> from cases import load
+>>> case = load("case_study_1")
+>>> [round(v, 1) for v in case.critical_velocities()]
+[197.6, 235.0]
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+SUPPORTS = ("pinned", "clamped", "free")
+
+
+class CaseError(ValueError):
+    """Bad input, or a case a method cannot represent. The message names the field and value."""
+
+
+@dataclass(frozen=True)
+class Beam:
+    E: float  # Pa
+    I: float  # m^4
+    mu: float  # kg/m
+
+    @property
+    def EI(self) -> float:
+        return self.E * self.I
+
+
+@dataclass(frozen=True)
+class Segment:
+    length: float  # m
+    k: float  # N/m^2, Winkler modulus per unit beam length
+
+
+@dataclass(frozen=True)
+class Supports:
+    left: str = "pinned"
+    right: str = "pinned"
+
+
+@dataclass(frozen=True)
+class Load:
+    """A constant force P (N, downward positive) moving at speed v (m/s).
+
+    ``start`` is where the load enters, measured from the first stiffness change
+    (``None``: the end it enters from); ``direction`` is +1 (moving right) or -1.
+    """
+
+    P: float
+    v: float
+    start: float | None = None
+    direction: int = 1
+
+
+@dataclass(frozen=True)
+class Damping:
+    """One damping kind.
+
+    * ``none``
+    * ``viscous``: uniform distributed dashpots ``c`` (N s/m^2); a = c/(2 mu).
+    * ``log_decrement``: modal, omega_bj = log_decrement * f_j (analytic methods only).
+    * ``rayleigh``: ``alpha`` M + ``beta`` K (FE only).
+    """
+
+    kind: str = "none"
+    c: float = 0.0
+    log_decrement: float = 0.0
+    alpha: float = 0.0
+    beta: float = 0.0
+
+
+@dataclass(frozen=True)
+class Run:
+    """What a report computes: snapshots when the load is at each position."""
+
+    v: float
+    positions: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    beam: Beam
+    foundation: tuple[Segment, ...]
+    supports: Supports
+    load: Load
+    damping: Damping = field(default_factory=Damping)
+    runs: tuple[Run, ...] = ()
+    numerics: dict = field(default_factory=dict, compare=False, hash=False)
+    title: str = ""
+    extra: dict = field(default_factory=dict, compare=False, hash=False)
+
+    # -- geometry -----------------------------------------------------------
+    @property
+    def length(self) -> float:
+        return math.fsum(s.length for s in self.foundation)
+
+    @property
+    def edges(self) -> tuple[float, ...]:
+        """Segment boundaries from the left end: 0, x_1, ..., L."""
+        out, x = [0.0], 0.0
+        for s in self.foundation:
+            x += s.length
+            out.append(x)
+        out[-1] = self.length
+        return tuple(out)
+
+    @property
+    def interfaces(self) -> tuple[float, ...]:
+        """Positions of the stiffness changes from the left end."""
+        return self.edges[1:-1]
+
+    @property
+    def origin(self) -> float:
+        """Left-end coordinate of the reference point (first change, or midpoint)."""
+        return self.interfaces[0] if len(self.foundation) > 1 else 0.5 * self.length
+
+    def to_left(self, position):
+        """Position relative to the first stiffness change -> from the left end."""
+        return position + self.origin
+
+    def from_left(self, x):
+        return x - self.origin
+
+    @property
+    def homogeneous(self) -> bool:
+        return len({s.k for s in self.foundation}) == 1
+
+    def segment_at(self, x_left: float) -> int:
+        """Index of the segment containing x (from the left end); a boundary goes right."""
+        for i, right in enumerate(self.edges[1:]):
+            if x_left < right:
+                return i
+        return len(self.foundation) - 1
+
+    # -- load path ----------------------------------------------------------
+    @property
+    def load_start(self) -> float:
+        """Where the load enters, from the left end."""
+        if self.load.start is None:
+            return 0.0 if self.load.direction > 0 else self.length
+        return self.to_left(self.load.start)
+
+    @property
+    def load_exit_time(self) -> float:
+        end = self.length if self.load.direction > 0 else 0.0
+        return abs(end - self.load_start) / self.load.v
+
+    def time_at(self, position: float, v: float | None = None) -> float:
+        """Time at which the load stands at ``position`` (relative to the first change)."""
+        v = self.load.v if v is None else v
+        travelled = (self.to_left(position) - self.load_start) * self.load.direction
+        if travelled < -1e-12 * self.length:
+            raise CaseError(
+                f"runs.positions: {position} m lies behind the load's start "
+                f"({self.from_left(self.load_start)} m) for direction {self.load.direction:+d}")
+        return max(travelled, 0.0) / v
+
+    # -- derived physics ----------------------------------------------------
+    def critical_velocities(self) -> list[float]:
+        """Steady-state critical velocity of each segment (m/s)."""
+        return [critical_velocity(self.beam, s.k) for s in self.foundation]
+
+    def with_load(self, **changes) -> "Case":
+        from dataclasses import replace
+        return replace(self, load=replace(self.load, **changes))
+
+
+def critical_velocity(beam: Beam, k: float) -> float:
+    """v_cr = (4 k EI / mu^2)^(1/4), the minimum phase velocity of free bending waves."""
+    return (4.0 * k * beam.EI / beam.mu**2) ** 0.25
+
+
+def winkler_beta(beam: Beam, k: float) -> float:
+    """beta = (k / (4 EI))^(1/4), the static decay wavenumber (1/m)."""
+    return (k / (4.0 * beam.EI)) ** 0.25

@@ -1,0 +1,57 @@
+"""The result every method returns (the ``run`` contract).
+
+A method is a callable ``method(case, run, numerics) -> RunResult``. Metrics,
+figures and reports only read these fields, never ask which method made them.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class RunResult:
+    """Deflection snapshots of the whole beam, one per load position.
+
+    x : (n,) m, relative to the first stiffness change (left end = case.from_left(0)).
+    positions : (m,) load positions of the snapshots, m, relative to the first change.
+    w : (m, n) deflection, m, positive downward.
+    numerics : what the method actually used (modes, h, dt, ...), for the report.
+    convergence : the method's own estimate of its error, as a fraction of the peak |w|.
+    """
+
+    method: str
+    v: float
+    x: np.ndarray
+    positions: np.ndarray
+    w: np.ndarray
+    runtime_s: float = 0.0
+    numerics: dict = field(default_factory=dict)
+    convergence: float | None = None
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def snapshots(self) -> list[dict]:
+        return [{"position": float(p), "w": row} for p, row in zip(self.positions, self.w)]
+
+    def to_json(self) -> dict:
+        return {
+            "method": self.method,
+            "v": float(self.v),
+            "x": np.asarray(self.x, float).tolist(),
+            "snapshots": [{"position": float(p), "w": np.asarray(row, float).tolist()}
+                          for p, row in zip(self.positions, self.w)],
+            "runtime_s": float(self.runtime_s),
+            "numerics": _plain(self.numerics),
+            "convergence": self.convergence,
+        }
+
+
+def _plain(d):
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, np.generic):
+            v = v.item()
+        out[k] = v
+    return out

@@ -1,0 +1,162 @@
+"""The ``beamjump`` command line.
+
+Bad input prints one line on stderr and exits with status 2, without a traceback.
+Negative values work as typed: ``--positions -1,7,60``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+from cases import CaseError, bundled_names, load
+
+from . import methods
+from .io import write_json
+
+# options whose value may start with '-' (load positions, velocities)
+_VALUE_OPTIONS = {"--positions", "--v"}
+
+
+def _glue_negative_values(argv: list[str]) -> list[str]:
+    out, i = [], 0
+    while i < len(argv):
+        a = argv[i]
+        if a in _VALUE_OPTIONS and i + 1 < len(argv) and argv[i + 1].startswith("-") \
+                and argv[i + 1][1:2] in set("0123456789."):
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def _floats(text: str) -> list[float]:
+    try:
+        return [float(p) for p in text.split(",") if p.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's own errors: status 2, one line
+        self.exit(2, f"beamjump: error: {message}\n")
+
+
+def parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="beamjump", description="Beams on Winkler foundations with stiffness "
+                "changes under a moving force: solvers, cross-checks and reports.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    info = sub.add_parser("info", help="print a case and its critical velocities")
+    info.add_argument("case", help="a case file path or the name of a bundled case")
+    info.add_argument("--json", metavar="PATH")
+
+    run = sub.add_parser("run", help="deflection snapshots by one method (the run contract)")
+    run.add_argument("case")
+    run.add_argument("--method", required=True, help=", ".join(methods.names()))
+    run.add_argument("--v", type=float, help="load velocity, m/s (overrides the case's runs)")
+    run.add_argument("--positions", type=_floats,
+                     help="load positions, m, relative to the first stiffness change")
+    run.add_argument("--modes", type=int, help="number of modes (modal methods)")
+    run.add_argument("--points", type=int, help="output points along the beam")
+    run.add_argument("--radiation", action="store_true", default=None,
+                     help="steady-state: undamped radiation limit above v_cr")
+    run.add_argument("--json", metavar="PATH")
+
+    rep = sub.add_parser("report", help="run every method on cases and write reports")
+    rep.add_argument("cases", nargs="*")
+    rep.add_argument("--all", action="store_true", help="every bundled case with runs")
+    rep.add_argument("--out", default="reports")
+    return p
+
+
+def main(argv=None) -> int:
+    argv = _glue_negative_values(list(sys.argv[1:] if argv is None else argv))
+    args = parser().parse_args(argv)
+    try:
+        return {"info": _info, "run": _run, "report": _report}[args.command](args)
+    except CaseError as exc:
+        print(f"beamjump: error: {exc}", file=sys.stderr)
+        return 2
+
+
+def _info(args) -> int:
+    case = load(args.case)
+    vcr = case.critical_velocities()
+    print(f"{case.name}: {case.title}")
+    print(f"  beam      E = {case.beam.E:g} Pa, I = {case.beam.I:g} m^4, mu = {case.beam.mu:g} kg/m "
+          f"(EI = {case.beam.EI:g} N m^2)")
+    print(f"  supports  left {case.supports.left}, right {case.supports.right}")
+    x = case.from_left(0.0)
+    for i, (s, v) in enumerate(zip(case.foundation, vcr)):
+        print(f"  segment {i}  {x:9.2f} .. {x + s.length:9.2f} m   k = {s.k / 1e3:10.1f} kN/m^2   "
+              f"v_cr = {v:7.1f} m/s")
+        x += s.length
+    ld = case.load
+    print(f"  load      P = {ld.P / 1e3:g} kN, v = {ld.v:g} m/s, moving "
+          f"{'right' if ld.direction > 0 else 'left'} from {case.from_left(case.load_start):g} m")
+    print(f"  damping   {_damping_text(case.damping)}")
+    for r in case.runs:
+        print(f"  run       v = {r.v:g} m/s at {', '.join(f'{p:g}' for p in r.positions)} m")
+    if args.json:
+        write_json(args.json, {
+            "name": case.name, "title": case.title, "length": case.length,
+            "critical_velocity": vcr,
+            "segments": [{"length": s.length, "k": s.k, "critical_velocity": v}
+                         for s, v in zip(case.foundation, vcr)],
+            "supports": {"left": case.supports.left, "right": case.supports.right},
+            "load": {"P": ld.P, "v": ld.v, "start": case.from_left(case.load_start),
+                     "direction": ld.direction},
+            "damping": case.damping.__dict__,
+            "runs": [{"v": r.v, "positions": list(r.positions)} for r in case.runs],
+        })
+    return 0
+
+
+def _damping_text(d) -> str:
+    return {"none": "none", "viscous": f"viscous c = {d.c:g} N s/m^2",
+            "log_decrement": f"modal, log decrement {d.log_decrement:g}",
+            "rayleigh": f"Rayleigh alpha = {d.alpha:g} 1/s, beta = {d.beta:g} s"}[d.kind]
+
+
+def _run(args) -> int:
+    case = load(args.case)
+    overrides = {"modes": args.modes, "points": args.points, "radiation": args.radiation}
+    runs = methods.runs_for(case, args.v, args.positions)
+    t0 = time.perf_counter()
+    results = [methods.solve(case, args.method, r, overrides) for r in runs]
+    runtime = time.perf_counter() - t0
+    first = results[0]
+    for r in results:
+        for p, row in zip(r.positions, r.w):
+            peak_down, peak_up = float(row.max()), float(-row.min())
+            print(f"{args.method}: v = {r.v:g} m/s, load at {p:g} m: max down {peak_down * 1e3:.3f} mm, "
+                  f"max up {peak_up * 1e3:.3f} mm")
+    print(f"{args.method}: {sum(len(r.positions) for r in results)} snapshots in {runtime:.2f} s "
+          f"({', '.join(f'{k}={v}' for k, v in first.numerics.items())})")
+    if args.json:
+        write_json(args.json, {
+            "case": case.name, "method": args.method,
+            "x": first.x.tolist(),
+            "snapshots": [{"position": float(p), "v": float(r.v), "w": row.tolist()}
+                          for r in results for p, row in zip(r.positions, r.w)],
+            "runtime_s": runtime,
+            "numerics": first.numerics,
+            "convergence": [r.convergence for r in results],
+        })
+    return 0
+
+
+def _report(args) -> int:
+    from . import report
+    names = bundled_names() if args.all else list(args.cases)
+    if not names:
+        raise CaseError("report: name at least one case, or --all")
+    return report.main(names, args.out, only_with_runs=args.all)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
