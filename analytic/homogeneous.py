@@ -113,7 +113,7 @@ def solve(case: Case, run: Run, numerics: dict | None = None) -> RunResult:
     ms = modes(case, n)
     x = np.linspace(0.0, case.length, points)
     times = [case.time_at(p, run.v) for p in run.positions]
-    w, change = modal.tail_estimate(ms, case, run.v, x, times)
+    w, change = modal.field(ms, case, run.v, x, times, static=False, estimate=True)
     return RunResult(method=METHOD, v=run.v, x=case.from_left(x), positions=np.asarray(run.positions),
                      w=w, runtime_s=time.perf_counter() - t0,
                      numerics={"modes": n, "points": points}, convergence=change)

@@ -15,7 +15,7 @@ import numpy as np
 
 from cases import Case, CaseError
 
-from . import duhamel
+from . import duhamel, statics
 
 
 @dataclass
@@ -51,10 +51,37 @@ class ModeSet:
             inside = (x >= seg.x0) & ((x <= seg.x1) if last else (x < seg.x1))
             if not inside.any():
                 continue
-            xi = x[inside] - seg.x0
-            phase = seg.rho[:, :, None] * (xi[None, None, :] - seg.anchor[:, :, None])
-            out[:, inside] = np.einsum("nm,nmp->np", seg.c * seg.rho**derivative, np.exp(phase)).real
+            cols = np.flatnonzero(inside)
+            coef = seg.c * seg.rho**derivative
+            step = max(1, int(2e6 // max(1, coef.size)))  # bound the (N, m, points) temporary
+            for lo in range(0, cols.size, step):
+                sel = cols[lo:lo + step]
+                phase = seg.rho[:, :, None] * ((x[sel] - seg.x0)[None, None, :] - seg.anchor[:, :, None])
+                out[:, sel] = np.einsum("nm,nmp->np", coef, np.exp(phase)).real
         return out
+
+
+def square_integral(seg: SegmentTerms) -> np.ndarray:
+    """int phi^2 dx over the segment for every mode, in closed form: (N,).
+
+    Uses Re(A) Re(B) = (Re(AB) + Re(A conj B)) / 2 and the exact integral of
+    each product of exponentials, written so that no factor exceeds 1.
+    """
+    l = seg.x1 - seg.x0
+    c, r, a = seg.c, seg.rho, seg.anchor
+    total = np.zeros(c.shape[0])
+    for conj in (False, True):
+        r2 = np.conj(r) if conj else r
+        c2 = np.conj(c) if conj else c
+        sigma = r[:, :, None] + r2[:, None, :]
+        e = -(r * a)[:, :, None] - (r2 * a)[:, None, :]
+        sl = sigma * l
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            small = np.exp(e) * l * duhamel.phi1(np.where(sl.real < 1.0, sl, 0.0))
+            large = (np.exp(e + sl) - np.exp(e)) / np.where(sl.real < 1.0, 1.0, sigma)
+        integral = np.where(sl.real < 1.0, small, large)
+        total += 0.5 * np.einsum("nm,nk,nmk->n", c, c2, integral).real
+    return total
 
 
 def modal_damping(case: Case, omega2: np.ndarray, method: str) -> np.ndarray:
@@ -135,19 +162,45 @@ def coordinates(modes: ModeSet, case: Case, v: float, times) -> np.ndarray:
     return case.load.P * q
 
 
+def load_position(case: Case, v: float, times) -> tuple[np.ndarray, np.ndarray]:
+    """Load position from the left end at each time, and whether it is on the beam."""
+    times = np.asarray(times, float)
+    on = (times >= 0) & (times <= case.load_exit_time * case.load.v / v)
+    return case.load_start + case.load.direction * v * times, on
+
+
+def field(modes: ModeSet, case: Case, v: float, x, times, static: bool = True,
+          estimate: bool = False):
+    """w(x, t), (len(times), len(x)), by eqs (4), (8), with the quasi-static correction.
+
+    With ``static`` the retained modes' static part is replaced by the exact static
+    deflection of the whole beam (:func:`analytic.statics.green`) under the load's current
+    position: w = sum_N phi q + P (G(x, x_P) - sum_N phi(x) phi(x_P) / omega^2), so the
+    truncation error at the load falls from O(N^-3) to the dynamic remainder. With
+    ``estimate`` also returns the change from dropping the upper half of the modes, as a
+    fraction of the peak |w| (the method's own convergence estimate).
+    """
+    x = np.asarray(x, float)
+    phi = modes.shapes(x)
+    q = coordinates(modes, case, v, times)
+    w = q.T @ phi
+    half = max(1, modes.count // 2)
+    w_half = q[:half].T @ phi[:half] if estimate else None
+    if static:
+        xp, on = load_position(case, v, times)
+        if on.any():
+            P = case.load.P
+            phi_p = modes.shapes(xp[on]) / modes.omega2[:, None]  # (N, T_on)
+            G = P * statics.green(case, xp[on], x)
+            w[on] += G - P * (phi_p.T @ phi)
+            if estimate:
+                w_half[on] += G - P * (phi_p[:half].T @ phi[:half])
+    if not estimate:
+        return w
+    peak = np.max(np.abs(w)) if w.size else 0.0
+    return w, (float(np.max(np.abs(w - w_half)) / peak) if peak > 0 else 0.0)
+
+
 def deflection(modes: ModeSet, case: Case, v: float, x, times) -> np.ndarray:
     """w(x, t) = sum_j phi_j(x) P q_j(t): (len(times), len(x)), m, downward positive."""
     return (modes.shapes(x).T @ coordinates(modes, case, v, times)).T
-
-
-def tail_estimate(modes: ModeSet, case: Case, v: float, x, times) -> tuple[np.ndarray, float]:
-    """Deflection with all modes, and the change from dropping the upper half of
-    them as a fraction of the peak |w| (the method's own convergence estimate)."""
-    phi = modes.shapes(x)
-    q = coordinates(modes, case, v, times)
-    w = (phi.T @ q).T
-    half = max(1, modes.count // 2)
-    w_half = (phi[:half].T @ q[:half]).T
-    peak = np.max(np.abs(w)) if w.size else 0.0
-    change = float(np.max(np.abs(w - w_half)) / peak) if peak > 0 else 0.0
-    return w, change

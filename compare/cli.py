@@ -66,6 +66,13 @@ def parser() -> argparse.ArgumentParser:
                      help="steady-state: undamped radiation limit above v_cr")
     run.add_argument("--json", metavar="PATH")
 
+    mod = sub.add_parser("modes", help="global natural frequencies and mode shapes (Section 3.1)")
+    mod.add_argument("case")
+    mod.add_argument("--count", type=int, default=50, help="number of modes (default 50)")
+    mod.add_argument("--shapes", type=int, default=0, metavar="M", help="include the first M shapes")
+    mod.add_argument("--samples", type=int, default=401, metavar="S", help="shape samples (default 401)")
+    mod.add_argument("--json", metavar="PATH")
+
     rep = sub.add_parser("report", help="run every method on cases and write reports")
     rep.add_argument("cases", nargs="*")
     rep.add_argument("--all", action="store_true", help="every bundled case with runs")
@@ -77,7 +84,7 @@ def main(argv=None) -> int:
     argv = _glue_negative_values(list(sys.argv[1:] if argv is None else argv))
     args = parser().parse_args(argv)
     try:
-        return {"info": _info, "run": _run, "report": _report}[args.command](args)
+        return {"info": _info, "run": _run, "modes": _modes, "report": _report}[args.command](args)
     except CaseError as exc:
         print(f"beamjump: error: {exc}", file=sys.stderr)
         return 2
@@ -147,6 +154,41 @@ def _run(args) -> int:
             "numerics": first.numerics,
             "convergence": [r.convergence for r in results],
         })
+    return 0
+
+
+def _modes(args) -> int:
+    import numpy as np
+
+    from analytic import global_modes
+
+    case = load(args.case)
+    if args.count < 1:
+        raise CaseError(f"--count: must be >= 1, got {args.count}")
+    if not 0 <= args.shapes <= args.count:
+        raise CaseError(f"--shapes: must lie in 0..{args.count}, got {args.shapes}")
+    if args.samples < 2:
+        raise CaseError(f"--samples: must be >= 2, got {args.samples}")
+    t0 = time.perf_counter()
+    found = global_modes.find(case, args.count, with_shapes=False)
+    runtime = time.perf_counter() - t0
+    print(f"{case.name}: {args.count} modes in {runtime:.3f} s; {found.n_below_kmax} below "
+          f"sqrt(max k / mu) = {np.sqrt(max(s.k for s in case.foundation) / case.beam.mu):.3f} rad/s")
+    for i, w in enumerate(found.omega[:10]):
+        print(f"  mode {i + 1:5d}  omega = {w:.10g} rad/s  f = {w / (2 * np.pi):.8g} Hz")
+    if args.count > 10:
+        print(f"  ...   mode {args.count}: omega = {found.omega[-1]:.10g} rad/s")
+    if args.json:
+        out = {"case": case.name, "omega": found.omega.tolist(), "n_below_kmax": found.n_below_kmax,
+               "runtime_s": runtime}
+        if args.shapes:
+            x = np.linspace(0.0, case.length, args.samples)
+            ms = global_modes.shapes(case, found.excess[:args.shapes])
+            phi = ms.shapes(x)
+            sign = np.sign(phi[np.arange(phi.shape[0]), np.argmax(np.abs(phi), axis=1)])
+            out["x"] = x.tolist()
+            out["shapes"] = (phi * sign[:, None]).tolist()
+        write_json(args.json, out)
     return 0
 
 

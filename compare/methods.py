@@ -7,10 +7,11 @@ from __future__ import annotations
 
 from cases import Case, CaseError, Run, RunResult
 
-from analytic import homogeneous, steady_state
+from analytic import global_modes, homogeneous, steady_state
 
 REGISTRY = {
     homogeneous.METHOD: homogeneous.solve,
+    global_modes.METHOD: global_modes.solve,
     steady_state.METHOD: steady_state.solve,
 }
 

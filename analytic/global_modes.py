@@ -1,0 +1,331 @@
+"""Section 3.1: the global modes of a beam on a foundation with stiffness changes.
+
+Any number of segments, lengths and supports, in ordinary double precision (the
+paper needed 60-digit Maple and stopped at 350 modes).
+
+* Counting: the Wittrick-Williams number J = sum_m J_m + s{K} of natural
+  frequencies below a trial frequency, from the exact dynamic stiffness
+  (:mod:`analytic.segments`, :mod:`analytic.assembly`). Mode n is bracketed by
+  bisection on J, so no root is missed or repeated and every index is exact;
+  afterwards every gap between consecutive roots is counted again.
+* Refinement: the Illinois method on the determinant of the continuity matrix
+  (boundary conditions and continuity of w, w', w'', w''' at the interfaces, in
+  the scaled segment bases): it has no poles and vanishes only at the natural
+  frequencies. Relative accuracy 1e-14 in the frequency excess below.
+* Variable: the excess t = mu omega^2 - k_min. Modes confined to the soft part
+  sit just above sqrt(k_min / mu), where omega itself would lose the digits that
+  decide the shape.
+* Shapes: the null vector of the continuity matrix gives every segment's
+  coefficients; the modal mass (eq. 7) is integrated in closed form.
+
+>>> from cases import load
+>>> m = find(load("case_study_1"), 5)
+>>> m.omega.size, bool((m.omega[1:] > m.omega[:-1]).all())
+(5, True)
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from cases import Case, CaseError, RunResult
+from cases import numerics as num
+
+from . import assembly, modal, segments
+
+REL_TOL = 1e-14
+_BC_ROWS = {"pinned": (0, 2), "clamped": (0, 1), "free": (2, 3)}
+
+
+@dataclass
+class Modes:
+    omega: np.ndarray  # rad/s, ascending
+    n_below_kmax: int  # modes with omega^2 < max(k) / mu
+    modes: modal.ModeSet | None  # shapes (unit modal mass), when asked for
+    excess: np.ndarray | None = None  # t = mu omega^2 - k_min, N/m^2
+
+
+class _Beam:
+    def __init__(self, case: Case):
+        self.EI, self.mu = case.beam.EI, case.beam.mu
+        self.ks = [s.k for s in case.foundation]
+        self.ls = [s.length for s in case.foundation]
+        self.kmin = min(self.ks)
+        self.supports = (case.supports.left, case.supports.right)
+        self.lref = min(self.ls)
+
+    def count(self, t):
+        return assembly.count_below(self.EI, self.ks, self.ls, t, self.supports, self.lref)[0]
+
+    def p(self, t):
+        t = np.atleast_1d(np.asarray(t, float))
+        return np.stack([(t + (self.kmin - k)) * l**4 / self.EI for k, l in zip(self.ks, self.ls)], 1)
+
+    def omega(self, t):
+        return np.sqrt((np.asarray(t) + self.kmin) / self.mu)
+
+    def excess(self, omega):
+        return self.mu * np.asarray(omega, float) ** 2 - self.kmin
+
+
+def count_below(case: Case, omega) -> np.ndarray:
+    """J(omega): how many natural frequencies lie strictly below each omega."""
+    beam = _Beam(case)
+    return beam.count(beam.excess(omega))
+
+
+def frequencies(case: Case, count: int) -> np.ndarray:
+    """The first ``count`` natural frequencies (rad/s)."""
+    beam = _Beam(case)
+    return beam.omega(excesses(case, count))
+
+
+def excesses(case: Case, count: int) -> np.ndarray:
+    """t_n = mu omega_n^2 - k_min for n = 1..count, each to 1e-14 relative."""
+    if count < 1:
+        raise CaseError(f"global-modes: number of modes must be >= 1, got {count!r}")
+    beam = _Beam(case)
+    n = np.arange(1, count + 1)
+    # rigorous brackets: free-free on k_min below, clamped-clamped on k_max above
+    EI, L = beam.EI, case.length
+    # (offsets chosen off the multiples of pi/2 where simple beams have their roots)
+    lo = EI * (np.clip(n - 2.618, 0, None) * np.pi / L) ** 4 * (1 - 1e-9) - 1e-9 * EI * (np.pi / L) ** 4
+    hi = (EI * ((n + 1.382) * np.pi / L) ** 4 + (max(beam.ks) - beam.kmin)) * (1 + 1e-9)
+    Jlo, Jhi = beam.count(lo), beam.count(hi)
+    if np.any(Jlo > n - 1) or np.any(Jhi < n):
+        raise RuntimeError("global-modes: frequency bounds do not bracket the modes (a bug)")
+    for _ in range(200):  # bisection on J until each bracket holds exactly mode n
+        idx = np.flatnonzero(Jhi - Jlo != 1)
+        if idx.size == 0:
+            break
+        narrow = (hi[idx] - lo[idx]) <= 4 * np.finfo(float).eps * np.maximum(np.abs(hi[idx]), 1e-6 * EI * (np.pi / L) ** 4)
+        if narrow.any():
+            raise CaseError(f"global-modes: modes {_ranges(n[idx[narrow]])} cannot be separated "
+                            "in double precision (a multiple frequency)")
+        mid = 0.5 * (lo[idx] + hi[idx])
+        Jm = beam.count(mid)
+        up = Jm >= n[idx]
+        hi[idx[up]], Jhi[idx[up]] = mid[up], Jm[up]
+        lo[idx[~up]], Jlo[idx[~up]] = mid[~up], Jm[~up]
+    else:
+        raise RuntimeError("global-modes: bisection did not isolate the modes")
+    lo, hi, series = _fix_basis(beam, lo, hi, n)
+    t = _illinois(beam, lo, hi, series, n)
+    _verify_count(beam, t)
+    return t
+
+
+def _fix_basis(beam, lo, hi, n):
+    """Bisect further until no segment's p changes sign or crosses +-16 inside a bracket,
+    so each mode is refined in one fixed, valid basis per segment."""
+    def regime(p):
+        return np.where(np.abs(p) <= segments.SERIES_LIMIT, 0, np.sign(p))
+
+    for _ in range(200):
+        rlo, rhi = regime(beam.p(lo)), regime(beam.p(hi))
+        mixed = np.flatnonzero((rlo != rhi).any(axis=1))
+        if mixed.size == 0:
+            return lo, hi, rlo == 0
+        mid = 0.5 * (lo[mixed] + hi[mixed])
+        up = beam.count(mid) >= n[mixed]
+        hi[mixed[up]] = mid[up]
+        lo[mixed[~up]] = mid[~up]
+    raise RuntimeError("global-modes: could not separate a mode from a regime boundary")
+
+
+def _verify_count(beam, t):
+    """Every gap between consecutive roots holds the right count: none missed or repeated."""
+    first = 0.5 * t[0] - 0.5 * beam.EI * (np.pi / sum(beam.ls)) ** 4  # below mode 1, even at t = 0
+    probes = np.concatenate([[first], 0.5 * (t[1:] + t[:-1])])
+    bad = np.flatnonzero(beam.count(probes) != np.arange(t.size)) + 1
+    if bad.size or np.any(np.diff(t) <= 0):
+        raise CaseError(f"global-modes: mode count check failed near modes {_ranges(bad)}")
+
+
+def continuity_matrix(case_or_beam, t, series):
+    """Boundary and continuity conditions (B, 4S, 4S) at excess t, rows scaled to unit max.
+
+    Columns are each segment's basis functions (Krylov where ``series`` (B, S), else the
+    anchored exponentials); rows are two conditions per support and continuity of w and
+    its first three x-derivatives at each interface.
+    """
+    beam = case_or_beam if isinstance(case_or_beam, _Beam) else _Beam(case_or_beam)
+    p = beam.p(t)
+    B, S = p.shape
+    ends = np.array([0.0, 1.0])
+    vals = [np.stack([segments.basis(p[:, i], ends, d, series[:, i]) / l**d for d in range(4)], axis=1)
+            for i, l in enumerate(beam.ls)]  # per segment (B, derivative, function, end)
+    M = np.zeros((B, 4 * S, 4 * S))
+    row = 0
+    for d in _BC_ROWS[beam.supports[0]]:
+        M[:, row, 0:4] = vals[0][:, d, :, 0]
+        row += 1
+    for i in range(S - 1):
+        for d in range(4):
+            M[:, row, 4 * i:4 * i + 4] = vals[i][:, d, :, 1]
+            M[:, row, 4 * i + 4:4 * i + 8] = -vals[i + 1][:, d, :, 0]
+            row += 1
+    for d in _BC_ROWS[beam.supports[1]]:
+        M[:, row, 4 * S - 4:] = vals[-1][:, d, :, 1]
+        row += 1
+    return M / np.abs(M).max(axis=2, keepdims=True)
+
+
+def _illinois(beam, a, b, series, n):
+    """Illinois (modified regula falsi) on the continuity determinant, one root in [a, b]."""
+    def f(t, sel):
+        return np.linalg.det(continuity_matrix(beam, t, series[sel]))
+
+    scale = beam.EI * (np.pi / sum(beam.ls)) ** 4  # t of the first bending mode: tolerance floor
+    fa, fb = f(a, np.arange(a.size)), f(b, np.arange(a.size))
+    # A bracket end within ~1e-9 of a root (its own or a neighbour's) can get a count from
+    # the floating-point inertia of K and a determinant sign that disagree. Nudge that end
+    # inwards, then outwards, by growing steps; _verify_count re-checks the whole sequence.
+    for step in 1e-12 * 4.0 ** np.arange(14):
+        for sign_in in (1.0, -1.0):
+            same = np.flatnonzero(np.sign(fa) == np.sign(fb))
+            if same.size == 0:
+                break
+            g = step * (np.abs(b[same]) + scale)
+            for end in ("hi", "lo"):
+                same = same[np.sign(fa[same]) == np.sign(fb[same])]
+                if same.size == 0:
+                    break
+                g = step * (np.abs(b[same]) + scale)
+                if end == "hi":
+                    b2 = b[same] - sign_in * g
+                    f2 = f(b2, same)
+                    ok = (np.sign(f2) != np.sign(fa[same])) & (b2 > a[same])
+                    b[same[ok]], fb[same[ok]] = b2[ok], f2[ok]
+                else:
+                    a2 = a[same] + sign_in * g
+                    f2 = f(a2, same)
+                    ok = (np.sign(f2) != np.sign(fb[same])) & (a2 < b[same])
+                    a[same[ok]], fa[same[ok]] = a2[ok], f2[ok]
+    same = np.sign(fa) == np.sign(fb)
+    if same.any():
+        raise CaseError(f"global-modes: no sign change of the continuity determinant for modes "
+                        f"{_ranges(n[same])} (a multiple root?)")
+    done = (fa == 0) | (fb == 0)
+    root = np.where(fa == 0, a, b)
+    for _ in range(100):
+        act = np.flatnonzero(~done)
+        if act.size == 0:
+            break
+        A, B, FA, FB = a[act], b[act], fa[act], fb[act]
+        c = B - FB * (B - A) / (FB - FA)
+        c = np.where((c > np.minimum(A, B)) & (c < np.maximum(A, B)), c, 0.5 * (A + B))
+        fc = f(c, act)
+        flip = np.sign(fc) != np.sign(FB)
+        A = np.where(flip, B, A)
+        FA = np.where(flip, FB, 0.5 * FA)
+        B, FB = c, fc
+        a[act], b[act], fa[act], fb[act] = A, B, FA, FB
+        root[act] = c
+        done[act] = (np.abs(B - A) <= REL_TOL * np.maximum(np.abs(B), 1e-3 * scale)) | (fc == 0)
+    if not done.all():
+        raise CaseError(f"global-modes: refinement of modes {_ranges(n[~done])} did not reach "
+                        f"{REL_TOL:g} relative accuracy")
+    return root
+
+
+def _ranges(values) -> str:
+    values = list(map(int, values))
+    return ", ".join(str(v) for v in values[:10]) + (" ..." if len(values) > 10 else "")
+
+
+def shapes(case: Case, t: np.ndarray) -> modal.ModeSet:
+    """Unit-modal-mass shapes at the excesses t (modal damping zero: solvers set it)."""
+    beam = _Beam(case)
+    t = np.asarray(t, float)
+    N, S = t.size, len(beam.ks)
+    p = beam.p(t)
+    flat = np.abs(p) < 1e-12  # beta l < 1e-3: omega^2 = k/mu on a segment (a rigid-body-like mode)
+    if flat.any():
+        bad = np.flatnonzero(flat.any(axis=1)) + 1
+        raise CaseError(f"global-modes: modes {_ranges(bad)} have omega^2 = k/mu on a segment to "
+                        "1e-12 (a rigid-body-like mode); their shape is a cubic the exponential "
+                        "Duhamel engine cannot represent (perturb k, or use fem)")
+    series = np.abs(p) <= segments.SERIES_LIMIT
+    _, _, vt = np.linalg.svd(continuity_matrix(beam, t, series))
+    coef = vt[:, -1, :].reshape(N, S, 4)
+    edges = case.edges
+    segs = []
+    for i, l in enumerate(beam.ls):
+        a = coef[:, i, :].copy()
+        sel = series[:, i]
+        if sel.any():  # re-express Krylov coefficients in the exponential basis
+            Ds, _ = segments.end_matrices(p[sel, i], series=np.ones(sel.sum(), bool))
+            De, _ = segments.end_matrices(p[sel, i], series=np.zeros(sel.sum(), bool))
+            a[sel] = np.linalg.solve(De, Ds @ a[sel][:, :, None])[:, :, 0]
+        segs.append(_terms(a, p[:, i], l, edges[i], edges[i + 1]))
+    ms = modal.ModeSet((t + beam.kmin) / beam.mu, np.zeros(N), segs)
+    norm = np.sqrt(beam.mu * sum(modal.square_integral(s) for s in segs))
+    bad = ~np.isfinite(norm) | (norm == 0)
+    if bad.any():
+        raise CaseError(f"global-modes: shapes of modes {_ranges(np.flatnonzero(bad) + 1)} are not finite")
+    for s in segs:
+        s.c /= norm[:, None]
+    return ms
+
+
+def _terms(a, p, l, x0, x1) -> modal.SegmentTerms:
+    """Exponential-basis coefficients a (N, 4) -> complex terms; Re/Im pairs share one term."""
+    N = a.shape[0]
+    rho, anchor, _ = segments.exponential_terms(p)
+    pos = p > 0
+    c = np.zeros((N, 3), complex)
+    r = np.zeros((N, 3), complex)
+    an = np.zeros((N, 3))
+    c[:, 0] = a[:, 0] - 1j * a[:, 1]  # a_re Re(z) + a_im Im(z) = Re((a_re - i a_im) z)
+    r[:, 0], an[:, 0] = rho[:, 0], anchor[:, 0]
+    c[:, 1] = np.where(pos, a[:, 2], a[:, 2] - 1j * a[:, 3])
+    r[:, 1], an[:, 1] = rho[:, 2], anchor[:, 2]
+    c[:, 2] = np.where(pos, a[:, 3], 0.0)
+    r[:, 2], an[:, 2] = np.where(pos, rho[:, 3], 0.0), np.where(pos, anchor[:, 3], 0.0)
+    return modal.SegmentTerms(x0, x1, c, r / l, an * l)
+
+
+def find(case: Case, count: int, with_shapes: bool = True) -> Modes:
+    beam = _Beam(case)
+    t = excesses(case, count)
+    below = int(beam.count([max(beam.ks) - beam.kmin])[0])
+    return Modes(beam.omega(t), below, shapes(case, t) if with_shapes else None, t)
+
+
+METHOD = "global-modes"
+
+
+def default_modes(case: Case, v: float) -> int:
+    """Modes up to 6 times the largest of the static and moving-load wavenumbers.
+
+    Measured (static correction on, against 6000 modes): case study 1 reaches 5e-6 of the
+    peak at 188.65 m/s and 2e-6 at 377.3 m/s, case study 2 about 1e-5 (benchmarks/).
+    """
+    kmax = max(s.k for s in case.foundation)
+    kappa = max(np.sqrt(2.0) * (kmax / (4 * case.beam.EI)) ** 0.25,
+                v * np.sqrt(case.beam.mu / case.beam.EI))
+    return int(max(50, np.ceil(6.0 * kappa * case.length / np.pi)))
+
+
+def solve(case: Case, run, numerics: dict | None = None):
+    """Snapshots of w(x) at the run's load positions (the ``run`` contract)."""
+    t0 = time.perf_counter()
+    opts = num.options(numerics, METHOD, {"modes": None, "points": 4001, "static_correction": True})
+    modal.modal_damping(case, np.ones(1), METHOD)  # refuse unsupported damping before computing
+    n = num.positive_int(opts, "modes", METHOD, default=default_modes(case, run.v))
+    points = num.positive_int(opts, "points", METHOD, minimum=2)
+    static = bool(opts["static_correction"])
+    m = find(case, n)
+    ms = m.modes
+    ms.a = modal.modal_damping(case, ms.omega2, METHOD)
+    x = np.linspace(0.0, case.length, points)
+    times = [case.time_at(p, run.v) for p in run.positions]
+    w, change = modal.field(ms, case, run.v, x, times, static=static, estimate=True)
+    return RunResult(method=METHOD, v=run.v, x=case.from_left(x), positions=np.asarray(run.positions),
+                     w=w, runtime_s=time.perf_counter() - t0,
+                     numerics={"modes": n, "points": points, "static_correction": static,
+                               "n_below_kmax": m.n_below_kmax},
+                     convergence=change)

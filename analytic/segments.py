@@ -1,0 +1,133 @@
+"""Exact dynamic stiffness and shapes of one uniform foundation segment, in scaled form.
+
+On a segment of length l the free motion at frequency omega obeys, in xi = x / l,
+
+    w'''' = p w,    p = (mu omega^2 - k) l^4 / EI   (= beta^4 l^4).
+
+Three regimes, each with a basis that is well conditioned where it is used:
+
+* |p| <= 16 (the transition, beta^4 ~ 0): Krylov functions
+  y_j(xi) = sum_n p^n xi^(4n+j) / (4n+j)!, entire in p, so no 0/0 at p = 0.
+* p > 16, propagating: sin, cos of beta xi and exp(-beta (1 - xi)), exp(-beta xi).
+* p < -16, evanescent: exp(-g xi)(cos g xi, sin g xi) and the same anchored at
+  xi = 1, g = (-p/4)^(1/4).
+
+The exponentials are anchored at the end they grow towards, so every entry has
+modulus <= 1 for beta l up to 1e4 and beyond: no overflow, no subtraction of
+large numbers. End DOFs are (w_0, l w'_0, w_1, l w'_1) and end forces, from the
+virtual work of the element, (EI w'''(0), -EI w''(0), -EI w'''(l), EI w''(l)) in
+units of EI / l^3 (the static limit is the Hermite beam stiffness).
+
+>>> import numpy as np
+>>> np.round(stiffness(np.array([0.0]))[0])      # static beam element, EI/l^3 units
+array([[12.,  6., -12.,  6.],
+       [ 6.,  4., -6.,  2.],
+       [-12., -6., 12., -6.],
+       [ 6.,  2., -6.,  4.]])
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+SERIES_LIMIT = 16.0  # |p| up to which the Krylov series is used (|beta l| <= 2)
+_SERIES_TERMS = 24
+_FACT = np.array([1.0 / math.factorial(i) for i in range(4 * _SERIES_TERMS + 4)])
+
+
+def exponential_terms(p):
+    """The exponential basis: rho (B, 4) complex, anchor (B, 4) in {0, 1}, imag (B, 4) bool.
+
+    Basis function m is Re (or Im, where ``imag``) of exp(rho_m (xi - anchor_m)).
+    """
+    p = np.asarray(p, float)
+    B = p.size
+    rho = np.zeros((B, 4), complex)
+    anchor = np.zeros((B, 4))
+    imag = np.zeros((B, 4), bool)
+    pos = p > 0
+    bp = np.abs(p) ** 0.25
+    g = (np.abs(p) / 4.0) ** 0.25
+    # propagating: Re/Im exp(i beta xi), exp(beta (xi - 1)), exp(-beta xi)
+    rho[pos] = np.stack([1j * bp[pos], 1j * bp[pos], bp[pos] + 0j, -bp[pos] + 0j], axis=1)
+    anchor[pos] = [0.0, 0.0, 1.0, 0.0]
+    imag[pos] = [False, True, False, False]
+    # evanescent: Re/Im exp(g(-1+i) xi), Re/Im exp(g(1-i)(xi - 1))
+    neg = ~pos
+    r = g[neg] * (-1.0 + 1.0j)
+    rho[neg] = np.stack([r, r, -r, -r], axis=1)
+    anchor[neg] = [0.0, 0.0, 1.0, 1.0]
+    imag[neg] = [False, True, False, True]
+    return rho, anchor, imag
+
+
+def _xi(xi):
+    """xi as (1 or B, 1, P) for broadcasting against (B, 4, 1)."""
+    return xi[None, None, :] if xi.ndim == 1 else xi[:, None, :]
+
+
+def _exp_basis(p, xi, derivative):
+    """Values (B, 4, P) of the exponential basis or its xi-derivative at xi, (P,) or (B, P)."""
+    rho, anchor, imag = exponential_terms(p)
+    z = rho[:, :, None] ** derivative * np.exp(rho[:, :, None] * (_xi(xi) - anchor[:, :, None]))
+    return np.where(imag[:, :, None], z.imag, z.real)
+
+
+def _krylov_basis(p, xi, derivative):
+    """Values (B, 4, P) of the Krylov functions y_j^(derivative)(xi), xi (P,) or (B, P)."""
+    p = np.asarray(p, float)
+    X = np.broadcast_to(xi, (p.size, xi.shape[-1]))
+    out = np.zeros((p.size, 4, X.shape[-1]))
+    n = np.arange(_SERIES_TERMS)
+    for j in range(4):
+        e = 4 * n + j - derivative  # the d-th derivative keeps the terms with exponent >= 0
+        coef = np.where(e >= 0, _FACT[np.clip(e, 0, None)], 0.0) * p[:, None] ** n[None, :]
+        for m in np.flatnonzero(e >= 0):
+            out[:, j, :] += coef[:, m:m + 1] * X ** e[m]
+    return out
+
+
+def basis(p, xi, derivative: int = 0, series=None):
+    """Basis values (B, 4, P) at xi in [0, 1], (P,) or (B, P): Krylov for |p| <= 16, else exponential."""
+    p = np.atleast_1d(np.asarray(p, float))
+    xi = np.atleast_1d(np.asarray(xi, float))
+    series = np.abs(p) <= SERIES_LIMIT if series is None else series
+    out = np.empty((p.size, 4, xi.shape[-1]))
+    for mask, fn in ((series, _krylov_basis), (~series, _exp_basis)):
+        if mask.any():
+            out[mask] = fn(p[mask], xi if xi.ndim == 1 else xi[mask], derivative)
+    return out
+
+
+def end_matrices(p, series=None):
+    """D (B, 4, 4): end DOFs of each basis function; F (B, 4, 4): its end forces."""
+    ends = np.array([0.0, 1.0])
+    v = [basis(p, ends, d, series) for d in range(4)]  # each (B, 4, 2)
+    D = np.stack([v[0][:, :, 0], v[1][:, :, 0], v[0][:, :, 1], v[1][:, :, 1]], axis=1)
+    F = np.stack([v[3][:, :, 0], -v[2][:, :, 0], -v[3][:, :, 1], v[2][:, :, 1]], axis=1)
+    return D, F
+
+
+def stiffness(p):
+    """Dimensionless dynamic stiffness (B, 4, 4) in units of EI / l^3 on DOFs (w, l w')."""
+    D, F = end_matrices(p)
+    K = np.linalg.solve(np.swapaxes(D, 1, 2), np.swapaxes(F, 1, 2))
+    K = np.swapaxes(K, 1, 2)
+    return 0.5 * (K + np.swapaxes(K, 1, 2))
+
+
+def clamped_count(p):
+    """Number of natural frequencies of the clamped-clamped segment below p (Wittrick-Williams J_m).
+
+    Its modes are beta l = lambda_n with cos(lambda) cosh(lambda) = 1; for beta l = x,
+    J = i - (1 - (-1)^i sgn(1 - cosh x cos x)) / 2, i = floor(x / pi), with
+    sgn(1 - cosh x cos x) = sgn(sech x - cos x) so nothing overflows.
+    """
+    p = np.asarray(p, float)
+    x = np.where(p > 0, np.abs(p) ** 0.25, 0.0)
+    i = np.floor(x / np.pi)
+    sech = 1.0 / np.cosh(np.minimum(x, 700.0))
+    sgn = np.sign(sech - np.cos(x))
+    J = i - (1.0 - (-1.0) ** i * sgn) / 2.0
+    return np.where(p > 0, J, 0.0).astype(int)

@@ -1,0 +1,108 @@
+"""Exact static deflection of the multi-segment beam on its foundation under a point force.
+
+On the segment holding the force the deflection is the infinite-beam Green's
+function of that segment's k (Hetényi's; |r|^3 / (12 EI) where k = 0) plus a
+homogeneous solution; elsewhere it is homogeneous. The static stiffness
+(omega = 0 in :mod:`analytic.assembly`, factorised once for every load position)
+with the Green's function's equivalent nodal forces gives the node
+displacements, and every piece follows from its exact basis. Used for the
+quasi-static (mode-acceleration) correction of the modal series and as the
+v -> 0 reference.
+
+>>> from cases import load
+>>> import numpy as np
+>>> case = load("homogeneous_pinned")
+>>> w = green(case, np.array([100.0]), np.array([100.0]))[0, 0]   # unit force at midspan
+>>> beta = (20e6 / (4 * case.beam.EI)) ** 0.25
+>>> round(w / (beta / (2 * 20e6)), 9)     # long beam: Hetenyi's P beta / (2k)
+1.0
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+from cases import Case, CaseError
+
+from . import assembly, segments
+
+
+def infinite_green(EI: float, k: float, r, derivative: int = 0, side=None):
+    """d^n/dr^n of the static deflection at distance r from a unit force on an infinite beam.
+
+    ``side`` (+-1) picks the one-sided limit at r = 0 for odd derivatives.
+    """
+    r = np.asarray(r, float)
+    s = np.sign(r) if side is None else np.where(r == 0, side, np.sign(r))
+    a = np.abs(r)
+    if k == 0.0:
+        return [a**3 / (12 * EI), s * a * a / (4 * EI), a / (2 * EI), s / (2 * EI)][derivative]
+    b = (k / (4 * EI)) ** 0.25
+    e = np.exp(-b * a)
+    c, sn = np.cos(b * a), np.sin(b * a)
+    return [b / (2 * k) * e * (c + sn), -s * b * b / k * e * sn,
+            -(b**3) / k * e * (c - sn), s * 2 * b**4 / k * e * c][derivative]
+
+
+def green(case: Case, x_load, x) -> np.ndarray:
+    """Deflection (len(x_load), len(x)) at x (from the left end) under a unit downward force
+    at each x_load."""
+    x_load = np.atleast_1d(np.asarray(x_load, float))
+    x = np.atleast_1d(np.asarray(x, float))
+    EI = case.beam.EI
+    edges = np.asarray(case.edges)
+    ks = [s.k for s in case.foundation]
+    ls = np.diff(edges)
+    S, B = len(ks), x_load.size
+    sup = (case.supports.left, case.supports.right)
+    if max(ks) == 0.0 and "clamped" not in sup and sup != ("pinned", "pinned"):
+        raise CaseError(f"statics: a {sup[0]}-{sup[1]} beam without foundation has no static solution")
+    lref = float(ls.min())
+    K, _, p = assembly.assemble(EI, ks, ls, np.array([-min(ks)]), sup, lref)
+    keep = assembly.free_dofs(S + 1, sup)
+    seg = np.clip(np.searchsorted(edges, x_load, side="right") - 1, 0, S - 1)
+    a = x_load - edges[seg]
+    # the Green's function's end DOFs (w, l w') and end forces on its segment, per load
+    dg = np.zeros((B, 4))
+    Fg = np.zeros((B, 4))
+    for i in range(S):
+        sel = seg == i
+        if not sel.any():
+            continue
+        k, l = ks[i], ls[i]
+        r0, r1 = -a[sel], l - a[sel]
+        # a force on an end node: the shear limit from outside, so the segment carries it
+        g = [(infinite_green(EI, k, r0, d, -1.0), infinite_green(EI, k, r1, d, 1.0)) for d in range(4)]
+        dg[sel] = np.stack([g[0][0], l * g[1][0], g[0][1], l * g[1][1]], axis=1)
+        Fg[sel] = EI * np.stack([g[3][0], -g[2][0], -g[3][1], g[2][1]], axis=1)
+    # equivalent nodal forces K_i d_g - F_g, as (F, M / l), then on the assembly's
+    # (w, l_ref w') conjugates (F, M / l_ref) in its l_ref^3 / EI units
+    f = np.zeros((B, 2 * (S + 1)))
+    for i in range(S):
+        sel = np.flatnonzero(seg == i)
+        if sel.size == 0:
+            continue
+        l = ls[i]
+        Ki = segments.stiffness(p[:, i])[0]  # EI / l^3 units on (w, l w')
+        fi = (EI / l**3) * dg[sel] @ Ki - Fg[sel] * np.array([1.0, 1.0 / l, 1.0, 1.0 / l])
+        f[sel, 2 * i:2 * i + 4] += fi * np.array([1.0, l / lref, 1.0, l / lref]) * (lref**3 / EI)
+    u = np.zeros((B, 2 * (S + 1)))
+    if keep.size:
+        u[:, keep] = scipy.linalg.solve(K[0], f[:, keep].T, assume_a="sym").T
+    out = np.zeros((B, x.size))
+    xseg = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, S - 1)
+    for i in range(S):
+        cols = np.flatnonzero(xseg == i)
+        if cols.size == 0:
+            continue
+        l = ls[i]
+        d = u[:, 2 * i:2 * i + 4] * np.array([1.0, l / lref, 1.0, l / lref])
+        d = d - np.where((seg == i)[:, None], dg, 0.0)
+        D, _ = segments.end_matrices(p[:, i])
+        coef = np.linalg.solve(D[0], d.T).T  # (B, 4)
+        vals = segments.basis(p[:, i], np.clip((x[cols] - edges[i]) / l, 0.0, 1.0))[0]
+        out[:, cols] = coef @ vals
+        rows = np.flatnonzero(seg == i)
+        if rows.size:
+            out[np.ix_(rows, cols)] += infinite_green(EI, ks[i], x[cols][None, :] - x_load[rows, None])
+    return out

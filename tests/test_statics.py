@@ -1,0 +1,48 @@
+"""The exact static solution: closed forms, reciprocity and equilibrium."""
+import numpy as np
+import pytest
+
+from analytic import statics
+from helpers import make_case
+
+EI = 210e9 * 6110e-8
+
+
+def test_long_beam_is_hetenyi():
+    k = 20e6
+    case = make_case([(120.0, k), (80.0, k)])
+    x = np.linspace(0, 200, 2001)
+    G = statics.green(case, np.array([100.0, 120.0]), x)
+    beta = (k / (4 * EI)) ** 0.25
+    for row, a in zip(G, (100.0, 120.0)):
+        r = np.abs(x - a)
+        ref = beta / (2 * k) * np.exp(-beta * r) * (np.cos(beta * r) + np.sin(beta * r))
+        assert np.max(np.abs(row - ref)) <= 1e-12 * ref.max()
+
+
+def test_bare_simply_supported_beam():
+    case = make_case([(30.0, 0.0)])
+    x = np.linspace(0, 30, 61)
+    a, L = 10.0, 30.0
+    b = L - a
+    ref = np.where(x <= a, b * x * (L**2 - b**2 - x**2), a * (L - x) * (L**2 - a**2 - (L - x) ** 2)) / (6 * EI * L)
+    assert np.max(np.abs(statics.green(case, [a], x)[0] - ref)) <= 1e-12 * ref.max()
+
+
+@pytest.mark.parametrize("supports", [("free", "free"), ("pinned", "clamped"), ("clamped", "free")])
+def test_reciprocity_including_nodes(supports):
+    case = make_case([(37.0, 2e6), (81.0, 40e6), (23.0, 0.5e6)], supports=supports)
+    xs = np.array([0.0, 10.0, 37.0, 50.0, 118.0, 130.0, 141.0])
+    G = statics.green(case, xs, xs)
+    assert np.max(np.abs(G - G.T)) <= 1e-12 * np.abs(G).max()
+
+
+def test_free_beam_foundation_carries_the_load():
+    case = make_case([(37.0, 2e6), (81.0, 40e6), (23.0, 0.5e6)], supports=("free", "free"))
+    g, w = np.polynomial.legendre.leggauss(10)
+    e = np.linspace(0, 141, 1411)
+    xq = ((e[1:] + e[:-1])[:, None] / 2 + (e[1:] - e[:-1])[:, None] / 2 * g).ravel()
+    wq = ((e[1:] - e[:-1])[:, None] / 2 * w).ravel()
+    k = np.where(xq < 37, 2e6, np.where(xq < 118, 40e6, 0.5e6))
+    G = statics.green(case, np.array([0.0, 12.3, 37.0, 100.0, 141.0]), xq)
+    assert np.allclose((G * k * wq).sum(axis=1), 1.0, rtol=1e-10)
