@@ -8,10 +8,12 @@ from __future__ import annotations
 from cases import Case, CaseError, Run, RunResult
 
 from analytic import global_modes, homogeneous, steady_state
+from fem import solve as fem_solve
 
 REGISTRY = {
     homogeneous.METHOD: homogeneous.solve,
     global_modes.METHOD: global_modes.solve,
+    fem_solve.METHOD: fem_solve.solve,
     steady_state.METHOD: steady_state.solve,
 }
 

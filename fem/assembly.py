@@ -1,0 +1,84 @@
+"""Global matrices as scipy.sparse CSR, with the end supports applied.
+
+Beam, mass, foundation and damping matrices are assembled from the element
+matrices of :mod:`fem.elements`; supports remove DOFs (pinned: w; clamped: w, w').
+The free DOFs keep the node order, so every matrix has half-bandwidth 3.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from cases import Case, CaseError
+
+from . import elements
+from .mesh import Mesh
+
+_FIXED = {"pinned": (0,), "clamped": (0, 1), "free": ()}
+
+
+@dataclass
+class System:
+    mesh: Mesh
+    K: sp.csr_matrix  # beam + foundation stiffness on the free DOFs
+    M: sp.csr_matrix
+    C: sp.csr_matrix | None
+    free: np.ndarray  # global DOF index of each free DOF
+    options: dict
+
+
+def _assemble(mesh: Mesh, blocks: np.ndarray, n_dofs: int) -> sp.csr_matrix:
+    dofs = 2 * np.arange(mesh.n_elements)[:, None] + np.arange(4)[None, :]
+    rows = np.broadcast_to(dofs[:, :, None], blocks.shape).ravel()
+    cols = np.broadcast_to(dofs[:, None, :], blocks.shape).ravel()
+    return sp.coo_matrix((blocks.ravel(), (rows, cols)), shape=(n_dofs, n_dofs)).tocsr()
+
+
+def free_dofs(case: Case, mesh: Mesh) -> np.ndarray:
+    fixed = {d for d in _FIXED[case.supports.left]}
+    fixed |= {mesh.n_dofs - 2 + d for d in _FIXED[case.supports.right]}
+    return np.array([i for i in range(mesh.n_dofs) if i not in fixed])
+
+
+def system(case: Case, mesh: Mesh, mass: str = "consistent", foundation: str = "consistent",
+           method: str = "fem") -> System:
+    EI, mu = case.beam.EI, case.beam.mu
+    n = mesh.n_dofs
+    Kb = _assemble(mesh, elements.stiffness(EI, mesh.h), n)
+    if foundation == "consistent":
+        Kf = _assemble(mesh, elements.consistent_mass(mesh.k, mesh.h), n)
+    elif foundation == "nodal":
+        Kf = _assemble(mesh, elements.lumped_mass(mesh.k, mesh.h), n)
+    else:
+        raise CaseError(f"numerics.{method}.foundation: must be consistent or nodal, got {foundation!r}")
+    if mass == "consistent":
+        M = _assemble(mesh, elements.consistent_mass(mu, mesh.h), n)
+    elif mass == "lumped":
+        M = _assemble(mesh, elements.lumped_mass(mu, mesh.h), n)
+    else:
+        raise CaseError(f"numerics.{method}.mass: must be consistent or lumped, got {mass!r}")
+    K = Kb + Kf
+    d = case.damping
+    if d.kind == "none":
+        C = None
+    elif d.kind == "viscous":  # distributed dashpots: the consistent pattern of c
+        C = _assemble(mesh, elements.consistent_mass(d.c, mesh.h), n)
+    elif d.kind == "rayleigh":
+        C = d.alpha * M + d.beta * K
+    else:
+        raise CaseError(f"{method}: damping kind {d.kind!r} cannot be represented "
+                        "(modal log decrement is for the analytic methods; use c or alpha/beta)")
+    free = free_dofs(case, mesh)
+    pick = lambda A: None if A is None else A[free][:, free].tocsr()  # noqa: E731
+    return System(mesh, pick(K), pick(M), pick(C), free, {"mass": mass, "foundation": foundation})
+
+
+def to_banded(A: sp.spmatrix, bandwidth: int = 3) -> np.ndarray:
+    """Upper banded storage for scipy.linalg.cholesky_banded: ab[u + i - j, j] = A[i, j]."""
+    A = A.tocoo()
+    keep = (A.col >= A.row) & (A.col - A.row <= bandwidth)
+    ab = np.zeros((bandwidth + 1, A.shape[0]))
+    np.add.at(ab, (bandwidth + A.row[keep] - A.col[keep], A.col[keep]), A.data[keep])
+    return ab

@@ -1,0 +1,57 @@
+"""Euler-Bernoulli Hermite-cubic element matrices and shape functions.
+
+Element DOFs are (w_1, w'_1, w_2, w'_2). Every function is batched over
+elements: h is (E,), the result (E, 4, 4).
+
+>>> import numpy as np
+>>> K = stiffness(1.0, np.array([2.0]))[0]
+>>> float(K[0, 0]), float(K[1, 1])      # 12 EI / h^3, 4 EI / h
+(1.5, 2.0)
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def stiffness(EI: float, h) -> np.ndarray:
+    h = np.asarray(h, float)[:, None, None]
+    base = np.array([[12, 6, -12, 6], [6, 4, -6, 2], [-12, -6, 12, -6], [6, 2, -6, 4]], float)
+    return EI / h**3 * base * _powers(h, (0, 1, 0, 1))
+
+
+def consistent_mass(mu, h) -> np.ndarray:
+    """mu int N^T N dx; mu may be a per-element array (used with k for the foundation)."""
+    h = np.asarray(h, float)[:, None, None]
+    mu = np.broadcast_to(np.asarray(mu, float), (h.shape[0],))[:, None, None]
+    base = np.array([[156, 22, 54, -13], [22, 4, 13, -3], [54, 13, 156, -22], [-13, -3, -22, 4]], float)
+    return mu * h / 420.0 * base * _powers(h, (0, 1, 0, 1))
+
+
+def lumped_mass(mu, h) -> np.ndarray:
+    """mu h / 2 on each translational DOF, no rotary inertia (as nodal springs carry k h)."""
+    h = np.asarray(h, float)
+    mu = np.broadcast_to(np.asarray(mu, float), h.shape)
+    out = np.zeros((h.size, 4, 4))
+    out[:, 0, 0] = out[:, 2, 2] = 0.5 * mu * h
+    return out
+
+
+def _powers(h, p):
+    p = np.asarray(p)
+    return h ** (p[:, None] + p[None, :])
+
+
+def shape_functions(s, h, derivative: int = 0) -> np.ndarray:
+    """Hermite N_i (or their x-derivatives) at local s in [0, h]: (P, 4)."""
+    s = np.asarray(s, float)
+    h = np.broadcast_to(np.asarray(h, float), s.shape)
+    z = s / h
+    if derivative == 0:
+        cols = [1 - 3 * z**2 + 2 * z**3, h * (z - 2 * z**2 + z**3), 3 * z**2 - 2 * z**3, h * (z**3 - z**2)]
+    elif derivative == 1:
+        cols = [(-6 * z + 6 * z**2) / h, 1 - 4 * z + 3 * z**2, (6 * z - 6 * z**2) / h, 3 * z**2 - 2 * z]
+    elif derivative == 2:
+        cols = [(-6 + 12 * z) / h**2, (-4 + 6 * z) / h, (6 - 12 * z) / h**2, (6 * z - 2) / h]
+    else:
+        raise ValueError("derivative must be 0, 1 or 2")
+    return np.stack(cols, axis=-1)

@@ -1,0 +1,55 @@
+"""The FE mesh: nodes on every stiffness change and support, uniform elements per segment.
+
+>>> from cases import load
+>>> m = build(load("case_study_2"), 0.3)
+>>> m.n_elements, round(float(m.h.max()), 4)      # 100 m segments in 334 elements of 0.2994 m
+(668, 0.2994)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cases import Case, CaseError
+
+
+@dataclass(frozen=True)
+class Mesh:
+    x: np.ndarray  # node positions from the left end, m
+    h: np.ndarray  # element lengths
+    k: np.ndarray  # foundation modulus per element, N/m^2
+    segment: np.ndarray  # foundation segment of each element
+
+    @property
+    def n_elements(self) -> int:
+        return self.h.size
+
+    @property
+    def n_dofs(self) -> int:
+        return 2 * self.x.size
+
+    def locate(self, x):
+        """Element index and local coordinate s in [0, h] of each point x."""
+        x = np.asarray(x, float)
+        e = np.clip(np.searchsorted(self.x, x, side="right") - 1, 0, self.n_elements - 1)
+        return e, x - self.x[e]
+
+
+def build(case: Case, h: float) -> Mesh:
+    """The largest uniform element size not exceeding h on each segment."""
+    if not (np.isfinite(h) and h > 0):
+        raise CaseError(f"numerics.fem.element_size: must be a positive number, got {h!r}")
+    xs, hs, ks, segs = [np.array([0.0])], [], [], []
+    x0 = 0.0
+    for i, s in enumerate(case.foundation):
+        n = max(1, int(np.ceil(s.length / h - 1e-9)))
+        nodes = x0 + s.length * np.arange(1, n + 1) / n
+        xs.append(nodes)
+        hs.append(np.full(n, s.length / n))
+        ks.append(np.full(n, s.k))
+        segs.append(np.full(n, i))
+        x0 += s.length
+    x = np.concatenate(xs)
+    x[-1] = case.length
+    return Mesh(x=x, h=np.concatenate(hs), k=np.concatenate(ks), segment=np.concatenate(segs))

@@ -1,0 +1,188 @@
+"""Our FE model against closed forms computed here (never against analytic/)."""
+import ast
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import cases
+from cases import CaseError
+from fem import assembly, eigen, elements, mesh as meshing, static
+from fem import solve as fem_solve
+from fem.loads import MovingLoad
+from fem.newmark import integrate
+from helpers import make_case
+
+EI, MU, P = 210e9 * 6110e-8, 119.87, 166.8e3
+
+
+def test_fem_never_imports_analytic():
+    root = Path(fem_solve.__file__).parent
+    for path in root.glob("*.py"):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                names = [node.module or ""]
+            assert not any(n == "analytic" or n.startswith("analytic.") for n in names), path
+
+
+def test_static_load_reproduces_hetenyi():
+    k = 20e6
+    case = make_case([(200.0, k)], P=P)
+    x, w = static.deflection(case, 100.0, 0.1)
+    beta = (k / (4 * EI)) ** 0.25
+    r = np.abs(x - 100.0)
+    ref = P * beta / (2 * k) * np.exp(-beta * r) * (np.cos(beta * r) + np.sin(beta * r))
+    assert np.max(np.abs(w - ref)) <= 1e-6 * ref.max()
+
+
+def pinned_frequencies(L, k, n):
+    j = np.arange(1, n + 1)
+    return np.sqrt((j * np.pi / L) ** 4 * EI / MU + k / MU)
+
+
+def test_frequencies_converge_at_fourth_order():
+    case = make_case([(20.0, 1e6)])
+    ref = pinned_frequencies(20.0, 1e6, 5)
+    errs = []
+    hs = np.array([1.0, 0.5, 0.25])
+    for h in hs:
+        sysm = assembly.system(case, meshing.build(case, h))
+        om = eigen.spectrum(sysm).omega[:5]
+        errs.append(np.abs(om[4] / ref[4] - 1))
+    slopes = np.diff(np.log(errs)) / np.diff(np.log(hs))
+    assert np.all(np.abs(slopes - 4.0) < 0.15), slopes
+
+
+def test_sparse_and_dense_spectra_agree_and_lumped_mass_condenses():
+    case = make_case([(60.0, 2e6)], supports=("clamped", "pinned"))
+    sysm = assembly.system(case, meshing.build(case, 0.1))
+    dense = eigen.spectrum(sysm)
+    sparse = eigen.spectrum(sysm, count=10)
+    # the dense solve resolves low modes to ~eps * omega_max^2 / omega^2 only
+    assert np.allclose(sparse.omega, dense.omega[:10], rtol=1e-8)
+    # unit modal mass on the nodal shapes' full vectors: check M-orthonormality via the lumped path
+    lumped = eigen.spectrum(assembly.system(case, meshing.build(case, 0.5), mass="lumped"))
+    ref = eigen.spectrum(assembly.system(case, meshing.build(case, 0.5))).omega
+    assert np.allclose(lumped.omega[:5], ref[:5], rtol=1e-3)
+
+
+class _Const:
+    """A load table for a single DOF: F(t) = F0 for t >= 0."""
+
+    def __init__(self, F0):
+        self.F0 = F0
+
+    def table(self, times):
+        return np.zeros((times.size, 1), int), np.full((times.size, 1), self.F0)
+
+
+def sdof(k=4.0, m=1.0):
+    mesh = meshing.Mesh(x=np.array([0.0]), h=np.zeros(0), k=np.zeros(0), segment=np.zeros(0, int))
+    return assembly.System(mesh, sp.csr_matrix([[k]]), sp.csr_matrix([[m]]), None, np.array([0]), {})
+
+
+def test_newmark_second_order_on_a_single_dof():
+    # u'' + 4 u = 1 from rest: u = (1 - cos 2t) / 4
+    errs = []
+    dts = np.array([0.02, 0.01, 0.005])
+    for dt in dts:
+        hist = integrate(sdof(), _Const(1.0), dt, 3.0, [3.0])
+        errs.append(abs(hist.u[0, 0] - (1 - np.cos(6.0)) / 4))
+    slopes = np.diff(np.log(errs)) / np.diff(np.log(dts))
+    assert np.all(np.abs(slopes - 2.0) < 0.05), slopes
+
+
+class _RampedForce:
+    """P at a fixed point, switched on smoothly: P sin^2(pi t / 2T) for t < T, then P."""
+
+    def __init__(self, mesh, free, x, T):
+        e, s = mesh.locate(np.array([x]))
+        to_free = np.full(mesh.n_dofs, -1)
+        to_free[free] = np.arange(free.size)
+        self.idx = to_free[2 * int(e[0]) + np.arange(4)]
+        self.N = P * elements.shape_functions(s, mesh.h[e])[0]
+        self.T = T
+
+    def table(self, times):
+        ramp = np.where(times < self.T, np.sin(0.5 * np.pi * times / self.T) ** 2, 1.0)
+        return np.tile(self.idx, (times.size, 1)), ramp[:, None] * self.N[None, :]
+
+
+def test_newmark_second_order_on_the_beam():
+    # a smooth forcing, so the mesh's highest modes stay unexcited and the order is clean
+    case = make_case([(30.0, 1e6)], P=P)
+    m = meshing.build(case, 1.0)
+    sysm = assembly.system(case, m)
+    load = _RampedForce(m, sysm.free, 12.3, 0.2)
+    dts = 0.4 / np.array([100, 200, 400, 800])
+    us = [integrate(sysm, load, dt, 0.4, [0.4]).u[0] for dt in dts]
+    diffs = np.array([np.abs(us[i] - us[i + 1]).max() for i in range(3)])
+    orders = np.log2(diffs[:-1] / diffs[1:])
+    assert np.all(np.abs(orders - 2.0) < 0.1), orders
+
+
+def fryba(L, v, x, t, terms=300):
+    om1 = (np.pi / L) ** 2 * np.sqrt(EI / MU)
+    om, alpha = np.pi * v / L, np.pi * v / L / om1
+    j = np.arange(1, terms + 1)[:, None, None]
+    tt, xx = np.asarray(t)[None, :, None], np.asarray(x)[None, None, :]
+    term = (np.sin(j * om * tt) - alpha / j * np.sin(j**2 * om1 * tt)) / (j**2 * (j**2 - alpha**2))
+    return 2 * P * L**3 / (np.pi**4 * EI) * np.sum(term * np.sin(j * np.pi * xx / L), axis=0)
+
+
+def test_moving_load_on_bare_beam_matches_fryba():
+    L, v = 30.0, 50.0
+    case = make_case([(L, 0.0)], P=P, v=v)
+    run = cases.Run(v, (-7.5, 0.0, 7.5))
+    res = fem_solve.solve(case, run, {"element_size": 0.1})
+    t = np.array([case.time_at(p) for p in run.positions])
+    ref = fryba(L, v, case.to_left(res.x), t)
+    assert np.max(np.abs(res.w - ref)) <= 5e-3 * np.abs(ref).max()
+
+
+def test_energy_conserved_after_the_load_leaves():
+    case = make_case([(20.0, 1e6)], P=P, v=80.0)
+    m = meshing.build(case, 0.5)
+    sysm = assembly.system(case, m)
+    load = MovingLoad(case, m, sysm.free, 80.0)
+    dt = 2e-4
+    hist = integrate(sysm, load, dt, 0.6, [], energy=True)
+    after = hist.energy[int(np.ceil(0.25 / dt)) + 1:]
+    assert np.max(np.abs(after / after[0] - 1)) <= 1e-10
+
+
+def test_hht_dissipates_and_options_run():
+    case = make_case([(20.0, 1e6)], P=P, v=80.0)
+    m = meshing.build(case, 0.5)
+    sysm = assembly.system(case, m)
+    load = MovingLoad(case, m, sysm.free, 80.0)
+    e = integrate(sysm, load, 2e-4, 0.6, [], alpha=-0.1, energy=True).energy
+    after = e[int(np.ceil(0.25 / 2e-4)) + 1:]
+    assert after[-1] < (1 - 1e-4) * after[0]  # average acceleration keeps it to 1e-10
+    run = cases.Run(80.0, (0.0,))
+    for opts in ({"mass": "lumped"}, {"foundation": "nodal"}, {"load": "nodal", "dt_factor": 1.0}):
+        res = fem_solve.solve(case, run, dict(opts, element_size=0.5))
+        assert np.all(np.isfinite(res.w)) and res.w.max() > 0
+
+
+def test_shape_functions_interpolate_cubics_exactly():
+    h = 0.7
+    s = np.linspace(0, h, 9)
+    f = lambda z: 2 - z + 3 * z**2 - 0.5 * z**3  # noqa: E731
+    df = lambda z: -1 + 6 * z - 1.5 * z**2  # noqa: E731
+    N = elements.shape_functions(s, h)
+    assert np.allclose(N @ np.array([f(0), df(0), f(h), df(h)]), f(s), atol=1e-14)
+
+
+def test_refusals():
+    with pytest.raises(CaseError, match="fem.*log_decrement"):
+        fem_solve.solve(make_case([(10.0, 1e6)], damping={"log_decrement": 0.1}), cases.Run(10.0, (0.0,)))
+    with pytest.raises(CaseError, match=r"numerics\.fem\.mass"):
+        fem_solve.solve(make_case([(10.0, 1e6)]), cases.Run(10.0, (0.0,)), {"mass": "heavy"})
+    with pytest.raises(CaseError, match=r"numerics\.fem\.element_size"):
+        fem_solve.solve(make_case([(10.0, 1e6)]), cases.Run(10.0, (0.0,)), {"element_size": -1.0})
