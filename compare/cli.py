@@ -62,6 +62,12 @@ def parser() -> argparse.ArgumentParser:
                      help="load positions, m, relative to the first stiffness change")
     run.add_argument("--modes", type=int, help="number of modes (modal methods)")
     run.add_argument("--points", type=int, help="output points along the beam")
+    run.add_argument("--dt", type=float, help="time step, s (half-beams, fem)")
+    run.add_argument("--element-size", type=float, help="FE element size h, m")
+    run.add_argument("--mass", choices=("consistent", "lumped"), help="FE mass matrix")
+    run.add_argument("--foundation", choices=("consistent", "nodal"), help="FE foundation model")
+    run.add_argument("--load", choices=("consistent", "nodal"), help="FE moving-load vector")
+    run.add_argument("--forces", choices=("constant", "linear"), help="half-beams junction forces")
     run.add_argument("--radiation", action="store_true", default=None,
                      help="steady-state: undamped radiation limit above v_cr")
     run.add_argument("--json", metavar="PATH")
@@ -131,7 +137,9 @@ def _damping_text(d) -> str:
 
 def _run(args) -> int:
     case = load(args.case)
-    overrides = {"modes": args.modes, "points": args.points, "radiation": args.radiation}
+    overrides = {"modes": args.modes, "points": args.points, "radiation": args.radiation,
+                 "dt": args.dt, "element_size": args.element_size, "mass": args.mass,
+                 "foundation": args.foundation, "load": args.load, "forces": args.forces}
     runs = methods.runs_for(case, args.v, args.positions)
     t0 = time.perf_counter()
     results = [methods.solve(case, args.method, r, overrides) for r in runs]

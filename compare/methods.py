@@ -7,12 +7,13 @@ from __future__ import annotations
 
 from cases import Case, CaseError, Run, RunResult
 
-from analytic import global_modes, homogeneous, steady_state
+from analytic import global_modes, half_beams, homogeneous, steady_state
 from fem import solve as fem_solve
 
 REGISTRY = {
     homogeneous.METHOD: homogeneous.solve,
     global_modes.METHOD: global_modes.solve,
+    half_beams.METHOD: half_beams.solve,
     fem_solve.METHOD: fem_solve.solve,
     steady_state.METHOD: steady_state.solve,
 }
