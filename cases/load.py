@@ -14,7 +14,9 @@ from pathlib import Path
 
 from .model import SUPPORTS, Beam, Case, CaseError, Damping, Load, Run, Segment, Supports
 
-_TOP_KEYS = {"name", "title", "beam", "foundation", "supports", "load", "damping", "runs", "numerics"}
+_TOP_KEYS = {"name", "title", "beam", "foundation", "supports", "load", "damping", "runs", "numerics",
+             "tolerances"}
+TOLERANCES = {"displacement", "analytic", "frequency"}
 _REQUIRED = ("beam", "foundation", "supports", "load")
 
 
@@ -90,9 +92,12 @@ def from_dict(data: dict, default_name: str = "case") -> Case:
     damping = _damping(data.get("damping", {}))
     runs = tuple(_run(r, i) for i, r in enumerate(_list(data.get("runs", []), "runs")))
     numerics = _numerics(data.get("numerics", {}))
+    tol = _table(data.get("tolerances", {}), "tolerances")
+    _keys(tol, TOLERANCES, "tolerances")
+    tolerances = {k: _number(tol, k, "tolerances") for k in tol}
 
     case = Case(name=name, title=title, beam=beam, foundation=tuple(foundation), supports=supports,
-                load=load_, damping=damping, runs=runs, numerics=numerics)
+                load=load_, damping=damping, runs=runs, numerics=numerics, tolerances=tolerances)
     _check_positions(case)
     return case
 

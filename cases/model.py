@@ -99,6 +99,7 @@ class Case:
     runs: tuple[Run, ...] = ()
     numerics: dict = field(default_factory=dict, compare=False, hash=False)
     title: str = ""
+    tolerances: dict = field(default_factory=dict, compare=False, hash=False)
     extra: dict = field(default_factory=dict, compare=False, hash=False)
 
     # -- geometry -----------------------------------------------------------

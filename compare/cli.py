@@ -205,7 +205,7 @@ def _report(args) -> int:
     names = bundled_names() if args.all else list(args.cases)
     if not names:
         raise CaseError("report: name at least one case, or --all")
-    return report.main(names, args.out, only_with_runs=args.all)
+    return report.main(names, args.out, only_with_runs=args.all)  # 1 when a declared tolerance fails
 
 
 if __name__ == "__main__":

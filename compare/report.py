@@ -1,41 +1,53 @@
 """Validation reports: every applicable method on each run of a case, side by side.
 
-This is the skeleton of the compare layer: it runs the registered methods,
-records which ones cannot represent the case (and why), and measures the
-pairwise discrepancy max|w_a - w_b| / max|w_ref| per snapshot. Figures,
-frequency errors and MAC tables come with the full compare layer.
+``beamjump report CASE... | --all [--out DIR]`` writes per case ``DIR/<case>/report.md``,
+``metrics.json`` and PNG figures. Every file is written to a temporary name and
+renamed. The exit status is 1 when a tolerance the case declares fails.
 """
 from __future__ import annotations
 
+import datetime
 import time
 from pathlib import Path
 
 import numpy as np
 
 import analytic
-from cases import CaseError, load
+from analytic import global_modes, modal
+from cases import Case, CaseError, bundled_names, load
 
-from . import methods
+from . import figures, frequencies, methods
 from .io import write_atomic, write_json
+from .metrics import discrepancy, resample, verdict
+from .progress import Progress
+
+JUDGED = ("global-modes", "half-beams", "fem", "infinite", "homogeneous")  # converged solvers
+ANALYTIC = {"global-modes", "half-beams", "infinite", "homogeneous"}
 
 
 def main(names, out, only_with_runs=False) -> int:
     out = Path(out)
     t0 = time.perf_counter()
-    rows = []
-    for name in names:
-        case = load(name)
-        if only_with_runs and not case.runs:
-            continue
-        rows += case_report(case, out / case.name)
-    print(f"{'case':<22} {'v m/s':>7} {'pair':<34} {'worst':>9}")
-    for case_name, v, pair, worst in rows:
-        print(f"{case_name:<22} {v:7.2f} {pair:<34} {worst:9.2e}")
+    chosen = [load(n) for n in names]
+    if only_with_runs:
+        chosen = [c for c in chosen if c.runs]
+    work = sum(len(methods.runs_for(c)) * len(methods.names()) + 1 for c in chosen)
+    bar = Progress(work)
+    rows, failed = [], False
+    for case in chosen:
+        metrics = case_report(case, out / case.name, bar)
+        failed |= metrics["verdict"] == "fail"
+        for run in metrics["runs"]:
+            for pair, d in run["pairs"].items():
+                rows.append((case.name, run["v"], pair, d["worst_max_rel"], d["verdict"]))
+    print(f"\n{'case':<22} {'v m/s':>7}  {'pair':<30} {'worst':>9}  verdict")
+    for name, v, pair, worst, ok in rows:
+        print(f"{name:<22} {v:7.2f}  {pair:<30} {worst:9.2e}  {ok}")
     print(f"reports written to {out}/ in {time.perf_counter() - t0:.1f} s")
-    return 0
+    return 1 if failed else 0
 
 
-def case_report(case, folder: Path):
+def _solve_all(case: Case, bar: Progress):
     results, skipped = {}, {}
     for run in methods.runs_for(case):
         for m in methods.names():
@@ -43,33 +55,167 @@ def case_report(case, folder: Path):
                 results.setdefault(run.v, {})[m] = methods.solve(case, m, run)
             except CaseError as exc:
                 skipped[m] = str(exc)
-    metrics = {"case": case.name, "version": analytic.__version__, "runs": [], "skipped": skipped}
-    rows = []
-    lines = [f"# {case.name}", "", case.title, "", "| v (m/s) | load at (m) | method | max down (mm) "
-             "| max up (mm) | runtime (s) | numerics |", "|---|---|---|---|---|---|---|"]
+            bar.step(f"{case.name} v={run.v:g} {m}")
+    return results, skipped
+
+
+def case_report(case: Case, folder: Path, bar: Progress | None = None) -> dict:
+    bar = bar or Progress(len(methods.runs_for(case)) * len(methods.names()) + 1)
+    results, skipped = _solve_all(case, bar)
+    tol = case.tolerances
+    metrics = {"case": case.name, "title": case.title, "beamjump_version": analytic.__version__,
+               "generated": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+               "parameters": _parameters(case), "tolerances": tol, "skipped": skipped,
+               "methods": {}, "runs": []}
+    figs = []
     for v, res in results.items():
-        run_entry = {"v": v, "methods": {}, "discrepancy": {}}
+        base = next((m for m in JUDGED if m in res), next(iter(res)))
+        x = res[base].x
+        curves = {m: (x, resample(r, x)) for m, r in res.items()}
+        entry = {"v": v, "positions": res[base].positions.tolist(), "reference": base,
+                 "snapshots": [], "pairs": {}}
         for m, r in res.items():
-            run_entry["methods"][m] = {
-                "runtime_s": r.runtime_s, "numerics": r.numerics, "convergence": r.convergence,
-                "max_down": r.w.max(axis=1).tolist(), "max_up": (-r.w.min(axis=1)).tolist(),
-                "positions": r.positions.tolist()}
-            for p, row in zip(r.positions, r.w):
-                lines.append(f"| {v:g} | {p:g} | {m} | {row.max() * 1e3:.3f} | {-row.min() * 1e3:.3f} "
-                             f"| {r.runtime_s:.2f} | {r.numerics} |")
-        names = list(res)
-        for i, a in enumerate(names):
-            for b in names[i + 1:]:
-                ra, rb = res[a], res[b]
-                wb = np.array([np.interp(ra.x, rb.x, row) for row in rb.w])
-                peak = np.abs(ra.w).max(axis=1)
-                d = (np.abs(ra.w - wb).max(axis=1) / peak).tolist()
-                run_entry["discrepancy"][f"{a} vs {b}"] = d
-                rows.append((case.name, v, f"{a} vs {b}", max(d)))
-        metrics["runs"].append(run_entry)
-    if skipped:
-        lines += ["", "Methods not applicable to this case:", ""]
-        lines += [f"- {m}: {why}" for m, why in skipped.items()]
+            info = metrics["methods"].setdefault(m, {"runtime_s": 0.0, "numerics": {}, "convergence": {}})
+            info["runtime_s"] += r.runtime_s
+            info["numerics"][f"{v:g}"] = _plain(r.numerics)
+            info["convergence"][f"{v:g}"] = r.convergence
+        for i, p in enumerate(entry["positions"]):
+            snap = {"position": p, "peaks": {m: {"down": float(w[i].max()), "up": float(-w[i].min())}
+                                             for m, (_, w) in curves.items()}, "pairs": {}}
+            for a, b in _pairs(list(res)):
+                snap["pairs"][f"{a} vs {b}"] = discrepancy(curves[a][1][i], curves[b][1][i], x)
+            entry["snapshots"].append(snap)
+        for a, b in _pairs(list(res)):
+            key = f"{a} vs {b}"
+            worst = max(s["pairs"][key]["max_rel"] for s in entry["snapshots"])
+            judged = a in JUDGED and b in JUDGED
+            limit = (tol.get("analytic") if a in ANALYTIC and b in ANALYTIC else tol.get("displacement")) \
+                if judged else None
+            entry["pairs"][key] = {"worst_max_rel": worst, "tolerance": limit,
+                                   "verdict": verdict(worst, limit)}
+        metrics["runs"].append(entry)
+        name = f"deflections_v{v:g}.png"
+        figures.deflections(folder / name, v, entry["positions"], curves, case.from_left(np.array(case.interfaces)))
+        figs.append((name, f"Deflection -w at each load position, v = {v:g} m/s: the methods' curves "
+                           "should lie on top of each other; look at the peaks next to the stiffness change."))
+    _space_time(case, folder, figs)
+    metrics["spectrum"] = frequencies.compare(case, results, skipped, folder, figs)
+    bar.step(f"{case.name} spectrum and figures")
+    verdicts = [p["verdict"] for r in metrics["runs"] for p in r["pairs"].values()]
+    if metrics["spectrum"] and metrics["spectrum"].get("verdict"):
+        verdicts.append(metrics["spectrum"]["verdict"])
+    metrics["verdict"] = "fail" if "fail" in verdicts else ("pass" if "pass" in verdicts else "n/a")
     write_json(folder / "metrics.json", metrics)
-    write_atomic(folder / "report.md", "\n".join(lines) + "\n")
-    return rows
+    write_atomic(folder / "report.md", _markdown(case, metrics, figs))
+    return metrics
+
+
+def _pairs(names):
+    order = [m for m in JUDGED if m in names] + [m for m in names if m not in JUDGED]
+    return [(a, b) for i, a in enumerate(order) for b in order[i + 1:]]
+
+
+def _space_time(case: Case, folder: Path, figs: list) -> None:
+    for run in methods.runs_for(case):
+        try:
+            n = global_modes.default_modes(case, run.v)
+            ms = global_modes.find(case, n).modes
+            ms.a = modal.modal_damping(case, ms.omega2, "global-modes")
+        except CaseError:
+            return
+        x = np.linspace(0.0, case.length, 801)
+        t = np.linspace(0.0, case.load_exit_time * case.load.v / run.v, 301)
+        w = modal.field(ms, case, run.v, x, t)
+        name = f"space_time_v{run.v:g}.png"
+        figures.space_time(folder / name, case.from_left(x), t, w, run.v,
+                           case.from_left(np.array(case.interfaces)))
+        figs.append((name, f"-w(x, t) over the whole passage at v = {run.v:g} m/s (colours saturate at half "
+                           "the peak): the load runs along the diagonal; the waves leaving the stiffness "
+                           "change as the load crosses it are the transition radiation, and the "
+                           "reflections from the supports show how far they reach."))
+
+
+def _parameters(case: Case) -> dict:
+    return {"length": case.length, "E": case.beam.E, "I": case.beam.I, "mu": case.beam.mu,
+            "segments": [{"length": s.length, "k": s.k, "critical_velocity": v}
+                         for s, v in zip(case.foundation, case.critical_velocities())],
+            "supports": [case.supports.left, case.supports.right], "P": case.load.P,
+            "damping": dict(case.damping.__dict__)}
+
+
+def _plain(d):
+    return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in d.items()}
+
+
+def _markdown(case: Case, m: dict, figs) -> str:
+    L = [f"# {case.name}", "", case.title, "",
+         f"beamjump {m['beamjump_version']}, generated {m['generated']}. Verdict: **{m['verdict'].upper()}**"
+         + (f" (tolerances: {', '.join(f'{k} {v:g}' for k, v in m['tolerances'].items())} of the peak)"
+            if m["tolerances"] else " (the case declares no tolerances)"), "",
+         "## Case", "", "| segment | from (m) | length (m) | k (kN/m^2) | v_cr (m/s) |", "|---|---|---|---|---|"]
+    x0 = case.from_left(0.0)
+    for i, s in enumerate(m["parameters"]["segments"]):
+        L.append(f"| {i} | {x0:g} | {s['length']:g} | {s['k'] / 1e3:g} | {s['critical_velocity']:.1f} |")
+        x0 += s["length"]
+    p = m["parameters"]
+    L += ["", f"EI = {p['E'] * p['I']:.4g} N m^2, mu = {p['mu']:g} kg/m, P = {p['P'] / 1e3:g} kN, supports "
+          f"{p['supports'][0]}-{p['supports'][1]}, damping {p['damping']['kind']}.", "",
+          "## Methods", "", "| method | run time (s) | numerics per velocity | own error estimate |", "|---|---|---|---|"]
+    for name, info in m["methods"].items():
+        nums = "; ".join(f"{v}: " + ", ".join(f"{k}={_fmt(x)}" for k, x in d.items()) for v, d in info["numerics"].items())
+        conv = ", ".join(f"{v}: {_fmt(c)}" for v, c in info["convergence"].items())
+        L.append(f"| {name} | {info['runtime_s']:.2f} | {nums} | {conv} |")
+    for name, why in m["skipped"].items():
+        L.append(f"| {name} | - | not applicable: {why} | |")
+    for run in m["runs"]:
+        L += ["", f"## v = {run['v']:g} m/s", "", "Peaks per snapshot (mm, down / up):", "",
+              "| load at (m) | " + " | ".join(run["snapshots"][0]["peaks"]) + " |",
+              "|---|" + "---|" * len(run["snapshots"][0]["peaks"])]
+        for s in run["snapshots"]:
+            L.append(f"| {s['position']:g} | " + " | ".join(f"{1e3 * q['down']:.3f} / {1e3 * q['up']:.3f}"
+                                                            for q in s["peaks"].values()) + " |")
+        L += ["", "Discrepancies, max |w_a - w_b| / max |w_a| (worst snapshot):", "",
+              "| pair | worst | tolerance | verdict |", "|---|---|---|---|"]
+        for pair, d in run["pairs"].items():
+            L.append(f"| {pair} | {d['worst_max_rel']:.2e} | {_fmt(d['tolerance'])} | {d['verdict']} |")
+        fails = [pair for pair, d in run["pairs"].items() if d["verdict"] == "fail"]
+        for pair in fails:
+            L.append(f"\n*{pair} fails its tolerance.* " + _explain(pair, m))
+    sp = m.get("spectrum")
+    if sp:
+        L += ["", "## Natural frequencies and mode order", "",
+              f"FE ({sp['fe']}) against {sp['count']} analytic global modes, matched by MAC:", "",
+              "| mode | omega analytic (rad/s) | omega FE (rad/s) | relative error | MAC |", "|---|---|---|---|---|"]
+        for row in sp["table"]:
+            L.append(f"| {row['mode']} | {row['omega']:.6g} | {row['omega_fe']:.6g} | {row['relative_error']:.2e} "
+                     f"| {row['mac']:.4f} |")
+        sw = sp["swaps"]
+        L += ["", f"Mode-order swaps: {sw['count']} (lowest swapped analytic mode: {sw['lowest_swapped']}); "
+              f"weakly matched pairs (MAC < 0.9): {len(sw.get('weak', []))}."]
+    L += ["", "## Figures", ""]
+    for name, caption in figs:
+        L += [f"![{name}]({name})", "", f"*{caption}*", ""]
+    return "\n".join(L) + "\n"
+
+
+def _explain(pair: str, m: dict) -> str:
+    notes = []
+    for method in pair.split(" vs "):
+        info = m["methods"].get(method, {})
+        conv = [c for c in info.get("convergence", {}).values() if c is not None]
+        if method == "fem":
+            notes.append("the FE error is dominated by Newmark's period error (dt in the numerics above).")
+        elif conv:
+            notes.append(f"{method} estimates its own error at up to {max(conv):.1e} of the peak.")
+    return " ".join(notes)
+
+
+def _fmt(x):
+    if x is None:
+        return "-"
+    if isinstance(x, float):
+        return f"{x:.3g}"
+    return str(x)
+
+
+__all__ = ["main", "case_report", "bundled_names"]

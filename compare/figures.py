@@ -1,0 +1,83 @@
+"""Report figures (PNG, Agg backend). Displacements are plotted as -w in mm, as the paper does.
+
+Each function writes one file atomically and returns its path.
+"""
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .io import write_atomic  # noqa: E402
+
+STYLES = {"global-modes": dict(color="k", lw=1.6, ls="-"),
+          "half-beams": dict(color="tab:blue", lw=1.2, ls="--"),
+          "fem": dict(color="tab:red", lw=1.0, ls=":"),
+          "infinite": dict(color="tab:green", lw=1.0, ls="-."),
+          "homogeneous": dict(color="tab:purple", lw=1.0, ls="--"),
+          "steady-state": dict(color="0.6", lw=0.8, ls="-")}
+
+
+def _save(fig, path) -> Path:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return write_atomic(path, buf.getvalue())
+
+
+def deflections(path, v, positions, curves, interfaces=(0.0,)):
+    """curves: {method: (x, w (snapshots, points))}. One panel per load position."""
+    n = len(positions)
+    fig, axes = plt.subplots(n, 1, figsize=(8, 2.3 * n), squeeze=False, sharex=True)
+    for i, (ax, p) in enumerate(zip(axes[:, 0], positions)):
+        for m, (x, w) in curves.items():
+            ax.plot(x, -1e3 * w[i], label=m, **STYLES.get(m, {}))
+        for xi in interfaces:
+            ax.axvline(xi, color="0.8", lw=0.8)
+        ax.axvline(p, color="tab:orange", lw=0.8, ls="--")
+        ax.set_ylabel("-w (mm)")
+        ax.set_title(f"v = {v:g} m/s, load at {p:g} m", fontsize=9)
+    axes[0, 0].legend(fontsize=8, ncol=3)
+    axes[-1, 0].set_xlabel("x from the stiffness change (m)")
+    return _save(fig, path)
+
+
+def space_time(path, x, t, w, v, interfaces=(0.0,)):
+    """The field -w(x, t) over the passage; the load's path is the diagonal."""
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    lim = 0.5 * np.max(np.abs(w)) * 1e3  # saturate the load's own peak so radiation shows
+    im = ax.imshow(-1e3 * w, origin="lower", aspect="auto", cmap="RdBu_r", vmin=-lim, vmax=lim,
+                   extent=[x[0], x[-1], t[0], t[-1]])
+    for xi in interfaces:
+        ax.axvline(xi, color="k", lw=0.6)
+    fig.colorbar(im, ax=ax, label="-w (mm)")
+    ax.set_xlabel("x from the stiffness change (m)")
+    ax.set_ylabel("t (s)")
+    ax.set_title(f"-w(x, t) by global modes, v = {v:g} m/s", fontsize=9)
+    return _save(fig, path)
+
+
+def frequency_errors(path, modes, errors):
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.semilogy(modes, np.maximum(np.abs(errors), 1e-17), ".", ms=3)
+    ax.set_xlabel("analytic mode number")
+    ax.set_ylabel("|omega_FE - omega| / omega")
+    ax.set_title("FE natural-frequency error, modes matched by MAC", fontsize=9)
+    ax.grid(True, which="both", lw=0.3)
+    return _save(fig, path)
+
+
+def mac_matrix(path, M, limit=60):
+    n = min(limit, M.shape[0], M.shape[1])
+    fig, ax = plt.subplots(figsize=(5, 4.3))
+    im = ax.imshow(M[:n, :n], origin="lower", cmap="viridis", vmin=0, vmax=1)
+    fig.colorbar(im, ax=ax, label="MAC")
+    ax.set_xlabel("FE mode (frequency order)")
+    ax.set_ylabel("analytic mode")
+    ax.set_title(f"MAC, first {n} modes", fontsize=9)
+    return _save(fig, path)
