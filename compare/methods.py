@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from cases import Case, CaseError, Run, RunResult
 
-from analytic import global_modes, half_beams, homogeneous, steady_state
+from analytic import global_modes, half_beams, homogeneous, infinite, steady_state
 from fem import solve as fem_solve
 
 REGISTRY = {
@@ -16,6 +16,7 @@ REGISTRY = {
     half_beams.METHOD: half_beams.solve,
     fem_solve.METHOD: fem_solve.solve,
     steady_state.METHOD: steady_state.solve,
+    infinite.METHOD: infinite.solve,
 }
 
 

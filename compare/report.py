@@ -21,7 +21,9 @@ from .io import write_atomic, write_json
 from .metrics import discrepancy, resample, verdict
 from .progress import Progress
 
-JUDGED = ("global-modes", "half-beams", "fem", "infinite", "homogeneous")  # converged solvers
+# converged solvers of the same finite beam, judged by the tolerances; the infinite beam and
+# the steady state are references for a different problem (no supports), measured but not judged
+JUDGED = ("global-modes", "half-beams", "fem", "homogeneous")
 ANALYTIC = {"global-modes", "half-beams", "infinite", "homogeneous"}
 
 
