@@ -15,7 +15,8 @@ it picks the outgoing waves (the limit c -> 0+ for an undamped beam) and damps t
 aliases from later times by e^(-eta T), T = 2 pi / d omega. The window starts before
 the radiation does: while the load is far from the junction R is of order
 exp(-beta v |t|). Documented choices: T = 3 x (latest time - earliest time), with the
-earliest time where the load is 40 static decay lengths before the junction;
+earliest time where the load is 40 decay lengths of the slowest steady-state term
+before the junction;
 eta T = 14 (aliases below 1e-6); omega up to 8 x the largest of v beta and sqrt(k/mu).
 
 >>> from cases import load
@@ -69,8 +70,12 @@ def response(EI, mu, k1, k2, c, v, P, x, times, omega_max=None, T=None, eta_T=14
     """w(x, t) (len(times), len(x)) for the load crossing x = 0 at t = 0 moving right."""
     x = np.asarray(x, float)
     times = np.atleast_1d(np.asarray(times, float))
-    beta_min = _beta(EI, min(k1, k2))
-    t_first = min(times.min(), 0.0) - margin / (beta_min * v)
+    # the radiation starts once the steady-state shapes of both halves reach the junction:
+    # start the window where the slowest-decaying of their terms is down by e^-margin
+    beam = Beam(E=EI, I=1.0, mu=mu)
+    rates = [np.abs(steady_state.roots(beam, k, v, c, radiation=(c == 0))[0].real) for k in (k1, k2)]
+    decay = min(r[r > 0].min() for r in rates if np.any(r > 0))
+    t_first = min(times.min(), 0.0) - margin / (decay * v)
     T = 3.0 * (max(times.max(), 0.0) - t_first) if T is None else T
     if omega_max is None:
         beta_max = _beta(EI, max(k1, k2))

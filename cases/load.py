@@ -15,7 +15,7 @@ from pathlib import Path
 from .model import SUPPORTS, Beam, Case, CaseError, Damping, Load, Run, Segment, Supports
 
 _TOP_KEYS = {"name", "title", "beam", "foundation", "supports", "load", "damping", "runs", "numerics",
-             "tolerances"}
+             "tolerances", "report"}
 TOLERANCES = {"displacement", "analytic", "frequency"}
 _REQUIRED = ("beam", "foundation", "supports", "load")
 
@@ -95,9 +95,17 @@ def from_dict(data: dict, default_name: str = "case") -> Case:
     tol = _table(data.get("tolerances", {}), "tolerances")
     _keys(tol, TOLERANCES, "tolerances")
     tolerances = {k: _number(tol, k, "tolerances") for k in tol}
+    rep = _table(data.get("report", {}), "report")
+    _keys(rep, {"length_study"}, "report")
+    extra = {}
+    if "length_study" in rep:
+        if not isinstance(rep["length_study"], bool):
+            raise CaseError(f"report.length_study: must be true or false, got {rep['length_study']!r}")
+        extra["length_study"] = rep["length_study"]
 
     case = Case(name=name, title=title, beam=beam, foundation=tuple(foundation), supports=supports,
-                load=load_, damping=damping, runs=runs, numerics=numerics, tolerances=tolerances)
+                load=load_, damping=damping, runs=runs, numerics=numerics, tolerances=tolerances,
+                extra=extra)
     _check_positions(case)
     return case
 

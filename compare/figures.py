@@ -81,3 +81,17 @@ def mac_matrix(path, M, limit=60):
     ax.set_ylabel("analytic mode")
     ax.set_title(f"MAC, first {n} modes", fontsize=9)
     return _save(fig, path)
+
+
+def length_study(path, study):
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for row in study["rows"]:
+        n = len(row["discrepancy"])
+        label = f"{row['factor']:g} v_cr" + (f", c = {row['c']:.3g}" if row["c"] else ", undamped")
+        ax.loglog(study["lengths"][:n], row["discrepancy"], "o-", ms=3, label=label)
+    ax.axhline(study["target"], color="k", lw=0.8, ls="--")
+    ax.set_xlabel("half-length of the finite beam (m)")
+    ax.set_ylabel("max |w_finite - w_inf| / peak")
+    ax.legend(fontsize=7)
+    ax.grid(True, which="both", lw=0.3)
+    return _save(fig, path)

@@ -16,7 +16,7 @@ import analytic
 from analytic import global_modes, modal
 from cases import Case, CaseError, bundled_names, load
 
-from . import figures, frequencies, methods
+from . import figures, frequencies, length_study, methods
 from .io import write_atomic, write_json
 from .metrics import discrepancy, resample, verdict
 from .progress import Progress
@@ -102,6 +102,8 @@ def case_report(case: Case, folder: Path, bar: Progress | None = None) -> dict:
                            "should lie on top of each other; look at the peaks next to the stiffness change."))
     _space_time(case, folder, figs)
     metrics["spectrum"] = frequencies.compare(case, results, skipped, folder, figs)
+    if case.extra.get("length_study"):
+        metrics["length_study"] = length_study.study(case, folder=folder, figs=figs)
     bar.step(f"{case.name} spectrum and figures")
     verdicts = [p["verdict"] for r in metrics["runs"] for p in r["pairs"].values()]
     if metrics["spectrum"] and metrics["spectrum"].get("verdict"):
@@ -194,6 +196,18 @@ def _markdown(case: Case, m: dict, figs) -> str:
         sw = sp["swaps"]
         L += ["", f"Mode-order swaps: {sw['count']} (lowest swapped analytic mode: {sw['lowest_swapped']}); "
               f"weakly matched pairs (MAC < 0.9): {len(sw.get('weak', []))}."]
+    ls = m.get("length_study")
+    if ls:
+        L += ["", "## How long must the finite model be?", "",
+              f"Global modes on a finite beam with both halves of length L against the infinite beam, "
+              f"within 20 m of the change, load at -1 and +7 m (1 % target; v_cr of the soft part "
+              f"{ls['v_cr_soft']:.1f} m/s):", "",
+              "| v / v_cr | v (m/s) | damping c | " + " | ".join(f"L = {L:g}" for L in ls["lengths"])
+              + " | L needed |", "|---|---|---|" + "---|" * (len(ls["lengths"]) + 1)]
+        for row in ls["rows"]:
+            cells = [f"{d:.3f}" for d in row["discrepancy"]] + ["-"] * (len(ls["lengths"]) - len(row["discrepancy"]))
+            need = f"{row['required_length']:g} m" if row["required_length"] else f"> {ls['lengths'][-1]:g} m"
+            L.append(f"| {row['factor']:g} | {row['v']:.1f} | {row['c']:.3g} | " + " | ".join(cells) + f" | {need} |")
     L += ["", "## Figures", ""]
     for name, caption in figs:
         L += [f"![{name}]({name})", "", f"*{caption}*", ""]

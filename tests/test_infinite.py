@@ -42,9 +42,12 @@ def test_frequency_grid_converged():
     assert np.max(np.abs(finer - base)) <= 1e-4 * np.abs(base).max()
 
 
-@pytest.mark.parametrize("v,c", [(188.65, 3e4), (300.0, 3e4)])
-def test_equals_a_long_damped_finite_beam_near_the_junction(v, c):
-    case = make_case([(400.0, 427e3), (400.0, 854e3)], P=P, v=v, damping={"c": c})
+@pytest.mark.parametrize("k1,k2,v,c", [(427e3, 854e3, 188.65, 3e4), (427e3, 854e3, 300.0, 3e4),
+                                       (20e6, 40e6, 568.7, 4.9e3), (20e6, 40e6, 775.5, 4.9e3)])
+def test_equals_a_long_damped_finite_beam_near_the_junction(k1, k2, v, c):
+    # the last two are supercritical with light damping: slowly decaying steady-state waves
+    # reach the junction long before the load does (the window must start early enough)
+    case = make_case([(400.0, k1), (400.0, k2)], P=P, v=v, damping={"c": c})
     run = cases.Run(v, (-1.0, 7.0, 60.0))
     a = infinite.solve(case, run, {"points": 2001})
     b = gm.solve(case, run, {"points": 2001})
