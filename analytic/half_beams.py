@@ -173,95 +173,61 @@ def _step_operators(a, omega2, tau):
     return C + a * S, S, -omega2 * S, C - a * S, qc, vc, qr, vr
 
 
-def _load_coordinates(half: Half, case: Case, v: float, times) -> np.ndarray:
-    """The moving load's part of every modal coordinate (all modes, rigid first): (N, T)."""
+def _local_case(half: Half, case: Case, v: float):
+    """The half as a case whose load enters where and when the real one does: (case, t_in, t_out, xi_in)."""
     passes = [p for p in modal.load_path(case, v) if p[0] == (0 if half.side == "left" else 1)]
-    out = np.zeros((half.omega2.size, np.size(times)))
     if not passes:
-        return out
+        return None
     _, t_in, t_out, xi_in = passes[0]
+    local = replace(half.case, load=Load(P=case.load.P, v=v, start=xi_in - 0.5 * half.length,
+                                         direction=case.load.direction))
+    return local, t_in, t_out, xi_in
+
+
+def _rigid_coordinate(half: Half, case: Case, v: float, times, pass_):
+    """The rigid mode's load part: the force P c (distance from the pin) is linear in time."""
+    _, t_in, t_out, xi_in = pass_
     d = case.load.direction
-    local = replace(half.case, load=Load(P=case.load.P, v=v, start=xi_in - 0.5 * half.length, direction=d))
     tau = np.asarray(times, float) - t_in
-    q = modal.coordinates(half.modes, local, v, tau)
-    if half.rigid is None:
-        return q
-    # rigid mode: the force P c (distance from the pin) is linear in time on the half
     dist0 = xi_in if half.side == "left" else half.length - xi_in
     rate = d * v if half.side == "left" else -d * v
     span = t_out - t_in
     a0, w0 = half.a[0], half.omega2[0]
-    P, c = case.load.P, half.rigid
-    qr = np.zeros(tau.size)
+    alpha, beta = case.load.P * half.rigid * dist0, case.load.P * half.rigid * rate
+    out = np.zeros(tau.size)
     on = (tau >= 0) & (tau <= span)
-    qr[on] = _ramp_response(P * c * dist0, P * c * rate, a0, w0, tau[on])[0]
+    out[on] = _ramp_response(alpha, beta, a0, w0, tau[on])[0]
     off = tau > span
     if off.any():
-        qe, ve = _ramp_response(P * c * dist0, P * c * rate, a0, w0, span)
-        qr[off] = duhamel.free(qe, ve, a0, w0, tau[off] - span)[0]
-    return np.vstack([qr[None, :], q])
+        qe, ve = _ramp_response(alpha, beta, a0, w0, span)
+        out[off] = duhamel.free(qe, ve, a0, w0, tau[off] - span)[0]
+    return out
+
+
+def _load_coordinates(half: Half, case: Case, v: float, times) -> np.ndarray:
+    """The moving load's part of every modal coordinate (all modes, rigid first): (N, T)."""
+    out = np.zeros((half.omega2.size, np.size(times)))
+    lc = _local_case(half, case, v)
+    if lc is None:
+        return out
+    q = modal.coordinates(half.modes, lc[0], v, np.asarray(times, float) - lc[1])
+    if half.rigid is None:
+        return q
+    return np.vstack([_rigid_coordinate(half, case, v, times, lc)[None, :], q])
 
 
 def _load_junction_history(half: Half, case: Case, v: float, steps: int, dt: float) -> np.ndarray:
-    """Junction (w, w') (2, steps) at t_1 .. t_steps from the moving load alone, all modes.
-
-    The same closed forms as :func:`_load_coordinates`, but propagated step by step: a full
-    step adds the response to exp(e0 + s t_k + s tau), i.e. exp(e0 + s t_k) times one
-    precomputed step response, so the cost is O(modes) per step.
-    """
-    out = np.zeros((2, steps))
-    passes = [p for p in modal.load_path(case, v) if p[0] == (0 if half.side == "left" else 1)]
-    if not passes:
-        return out
-    _, t_in, t_out, xi_in = passes[0]
-    d = case.load.direction
-    seg = half.modes.segments[0]
-    s_ = seg.rho * (d * v)
-    e0 = seg.rho * (xi_in - seg.anchor)
-    ms = half.modes
-    a1, w1 = ms.a[:, None], ms.omega2[:, None]
-    Qq, Qv = duhamel.forced(s_, 0.0, a1, w1, dt)
-    qq, qv, vq, vv, *_ = _step_operators(ms.a, ms.omega2, dt)
-    has_rigid = half.rigid is not None
-    if has_rigid:
-        P, c = case.load.P, half.rigid
-        dist0 = xi_in if half.side == "left" else half.length - xi_in
-        rate = d * v if half.side == "left" else -d * v
-        r_ops = _step_operators(half.a[:1], half.omega2[:1], dt)
-        r_lin = _ramp_response(0.0, 1.0, half.a[0], half.omega2[0], dt)
-        rq, rv = 0.0, 0.0
-    q = np.zeros(ms.count)
-    qd = np.zeros(ms.count)
-    P = case.load.P
-    for k in range(steps):
-        t0, t1 = k * dt, (k + 1) * dt
-        lo, hi = max(t0, t_in), min(t1, t_out)
-        q, qd = qq * q + qv * qd, vq * q + vv * qd
-        if has_rigid:
-            rq, rv = r_ops[0][0] * rq + r_ops[1][0] * rv, r_ops[2][0] * rq + r_ops[3][0] * rv
-        if hi > lo:
-            if lo == t0 and hi == t1:  # a full step on the half
-                e = np.exp(e0 + s_ * (t0 - t_in))
-                q = q + P * np.einsum("nm,nm->n", seg.c * e, Qq).real
-                qd = qd + P * np.einsum("nm,nm->n", seg.c * e, Qv).real
-                if has_rigid:
-                    alpha = P * c * (dist0 + rate * (t0 - t_in))
-                    rq += alpha * r_ops[4][0] + P * c * rate * r_lin[0]
-                    rv += alpha * r_ops[5][0] + P * c * rate * r_lin[1]
-            else:  # the load enters or leaves within the step
-                fq, fv = duhamel.forced(s_, e0 + s_ * (lo - t_in), a1, w1, hi - lo)
-                fq = P * np.einsum("nm,nm->n", seg.c, fq).real
-                fv = P * np.einsum("nm,nm->n", seg.c, fv).real
-                fq, fv = duhamel.free(fq, fv, ms.a, ms.omega2, t1 - hi)
-                q, qd = q + fq, qd + fv
-                if has_rigid:
-                    alpha = P * c * (dist0 + rate * (lo - t_in))
-                    gq, gv = _ramp_response(alpha, P * c * rate, half.a[0], half.omega2[0], hi - lo)
-                    gq, gv = duhamel.free(gq, gv, half.a[0], half.omega2[0], t1 - hi)
-                    rq, rv = rq + gq, rv + gv
-        full = np.concatenate([[rq], q]) if has_rigid else q
-        out[0, k] = half.phi_j @ full
-        out[1, k] = half.dphi_j @ full
+    """Junction (w, w') (2, steps) at t_1 .. t_steps from the moving load alone, all modes,
+    propagated step by step (:func:`analytic.modal.coordinates_on_grid`)."""
+    lc = _local_case(half, case, v)
+    if lc is None:
+        return np.zeros((2, steps))
+    r = 1 if half.rigid is not None else 0
+    project = np.stack([half.phi_j[r:], half.dphi_j[r:]])
+    out = modal.coordinates_on_grid(half.modes, lc[0], v, dt, steps, project, t_start=lc[1])[:, 1:]
+    if r:
+        qr = _rigid_coordinate(half, case, v, dt * np.arange(1, steps + 1), lc)
+        out = out + np.outer([half.phi_j[0], half.dphi_j[0]], qr)
     return out
 
 

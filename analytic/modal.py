@@ -204,3 +204,49 @@ def field(modes: ModeSet, case: Case, v: float, x, times, static: bool = True,
 def deflection(modes: ModeSet, case: Case, v: float, x, times) -> np.ndarray:
     """w(x, t) = sum_j phi_j(x) P q_j(t): (len(times), len(x)), m, downward positive."""
     return (modes.shapes(x).T @ coordinates(modes, case, v, times)).T
+
+
+def coordinates_on_grid(modes: ModeSet, case: Case, v: float, dt: float, steps: int, project=None,
+                        t_start: float = 0.0):
+    """P q_j(t_k) at t_k = k dt, k = 0..steps, propagated step by step (O(modes) a step).
+
+    The load enters ``case`` at t_start (0: as the case says).
+
+    The same closed forms as :func:`coordinates`: a full step on a segment adds the
+    response to exp(e0 + s t_k + s tau), i.e. exp(e0 + s t_k) times one precomputed step
+    response; steps in which the load enters or leaves a segment are integrated exactly
+    in two parts. With ``project`` (R, N) only project @ q is kept: (R, steps + 1).
+    """
+    N = modes.count
+    C, S = duhamel.damped_pair(modes.a, modes.omega2, dt)
+    qq, qv, vq, vv = C + modes.a * S, S, -modes.omega2 * S, C - modes.a * S
+    passes = []
+    d = case.load.direction
+    for i, t_in, t_out, xi_in in load_path(case, v):
+        seg = modes.segments[i]
+        s = seg.rho * (d * v)
+        e0 = seg.rho * (xi_in - seg.anchor)
+        Qq, Qv = duhamel.forced(s, 0.0, modes.a[:, None], modes.omega2[:, None], dt)
+        passes.append((seg, s, e0, t_in + t_start, t_out + t_start, seg.c * Qq, seg.c * Qv))
+    out = np.zeros((N if project is None else project.shape[0], steps + 1))
+    q, qd = np.zeros(N), np.zeros(N)
+    P = case.load.P
+    for k in range(steps):
+        t0, t1 = k * dt, (k + 1) * dt
+        q, qd = qq * q + qv * qd, vq * q + vv * qd
+        for seg, s, e0, t_in, t_out, cQq, cQv in passes:
+            lo, hi = max(t0, t_in), min(t1, t_out)
+            if hi <= lo:
+                continue
+            if lo == t0 and hi == t1:
+                e = np.exp(e0 + s * (t0 - t_in))
+                q = q + P * np.einsum("nm,nm->n", e, cQq).real
+                qd = qd + P * np.einsum("nm,nm->n", e, cQv).real
+            else:
+                fq, fv = duhamel.forced(s, e0 + s * (lo - t_in), modes.a[:, None], modes.omega2[:, None], hi - lo)
+                fq = P * np.einsum("nm,nm->n", seg.c, fq).real
+                fv = P * np.einsum("nm,nm->n", seg.c, fv).real
+                fq, fv = duhamel.free(fq, fv, modes.a, modes.omega2, t1 - hi)
+                q, qd = q + fq, qd + fv
+        out[:, k + 1] = q if project is None else project @ q
+    return out
