@@ -15,7 +15,7 @@ from pathlib import Path
 from .model import SUPPORTS, Beam, Case, CaseError, Damping, Load, Run, Segment, Supports
 
 _TOP_KEYS = {"name", "title", "beam", "foundation", "supports", "load", "damping", "runs", "numerics",
-             "tolerances", "report"}
+             "tolerances", "report", "sweep"}
 TOLERANCES = {"displacement", "analytic", "frequency"}
 _REQUIRED = ("beam", "foundation", "supports", "load")
 
@@ -95,9 +95,21 @@ def from_dict(data: dict, default_name: str = "case") -> Case:
     tol = _table(data.get("tolerances", {}), "tolerances")
     _keys(tol, TOLERANCES, "tolerances")
     tolerances = {k: _number(tol, k, "tolerances") for k in tol}
+    sweep = None
+    if "sweep" in data:
+        sw = _table(data["sweep"], "sweep")
+        _keys(sw, {"v_min", "v_max", "count", "exclude"}, "sweep")
+        v_min, v_max = _number(sw, "v_min", "sweep"), _number(sw, "v_max", "sweep")
+        if v_max <= v_min:
+            raise CaseError(f"sweep.v_max: must exceed v_min = {v_min}, got {v_max}")
+        count = sw.get("count")
+        if isinstance(count, bool) or not isinstance(count, int) or count < 2:
+            raise CaseError(f"sweep.count: must be an integer >= 2, got {count!r}")
+        exclude = _number(sw, "exclude", "sweep", minimum=0.0) if "exclude" in sw else 20.0
+        sweep = {"v_min": v_min, "v_max": v_max, "count": count, "exclude": exclude}
     rep = _table(data.get("report", {}), "report")
     _keys(rep, {"length_study"}, "report")
-    extra = {}
+    extra = {} if sweep is None else {"sweep": sweep}
     if "length_study" in rep:
         if not isinstance(rep["length_study"], bool):
             raise CaseError(f"report.length_study: must be true or false, got {rep['length_study']!r}")

@@ -79,6 +79,13 @@ def parser() -> argparse.ArgumentParser:
     mod.add_argument("--samples", type=int, default=401, metavar="S", help="shape samples (default 401)")
     mod.add_argument("--json", metavar="PATH")
 
+    swp = sub.add_parser("sweep", help="critical velocities by parametric sweep (Section 5)")
+    swp.add_argument("cases", nargs="*", help="cases with a [sweep] section (default: the bundled six)")
+    swp.add_argument("--out", default="sweeps")
+    swp.add_argument("--workers", type=int, default=2)
+    swp.add_argument("--scheduler", metavar="ADDRESS", help="a Dask distributed scheduler (pip install beamjump[cluster])")
+    swp.add_argument("--spots", type=int, default=3, help="spot checks by half-beams and FE per case")
+
     rep = sub.add_parser("report", help="run every method on cases and write reports")
     rep.add_argument("cases", nargs="*")
     rep.add_argument("--all", action="store_true", help="every bundled case with runs")
@@ -90,7 +97,8 @@ def main(argv=None) -> int:
     argv = _glue_negative_values(list(sys.argv[1:] if argv is None else argv))
     args = parser().parse_args(argv)
     try:
-        return {"info": _info, "run": _run, "modes": _modes, "report": _report}[args.command](args)
+        return {"info": _info, "run": _run, "modes": _modes, "report": _report,
+                "sweep": _sweep}[args.command](args)
     except CaseError as exc:
         print(f"beamjump: error: {exc}", file=sys.stderr)
         return 2
@@ -198,6 +206,20 @@ def _modes(args) -> int:
             out["shapes"] = (phi * sign[:, None]).tolist()
         write_json(args.json, out)
     return 0
+
+
+def _sweep(args) -> int:
+    from . import sweep
+
+    names = args.cases or [f"sweep_{d}_{r}" for d in ("soft_to_strong", "strong_to_soft") for r in (2, 4, 8)]
+    if args.workers < 1:
+        raise CaseError(f"--workers: must be >= 1, got {args.workers}")
+    if args.scheduler:
+        try:
+            import dask.distributed  # noqa: F401
+        except ImportError:
+            raise CaseError("--scheduler: dask is not installed (pip install beamjump[cluster])") from None
+    return sweep.main(names, args.out, args.workers, args.scheduler, args.spots)
 
 
 def _report(args) -> int:

@@ -95,3 +95,24 @@ def length_study(path, study):
     ax.legend(fontsize=7)
     ax.grid(True, which="both", lw=0.3)
     return _save(fig, path)
+
+
+def sweep(path, case, rows):
+    """Like Figs 12-17: soft part full thick, strong part dashed thick, steady states thin."""
+    v = np.array([r["v"] for r in rows])
+
+    def col(key):
+        return np.array([np.nan if r[key] is None else r[key] for r in rows]) * 1e3
+
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    for ax, d, label in ((axes[0], "down", "max downward w (mm)"), (axes[1], "up", "max upward -w (mm)")):
+        ax.plot(v, col(f"soft_{d}"), "k-", lw=2.2, label="soft part")
+        ax.plot(v, col(f"strong_{d}"), "k--", lw=2.2, label="strong part")
+        ax.plot(v, col(f"ss_soft_{d}"), "k-", lw=0.7, label="steady state, soft k")
+        ax.plot(v, col(f"ss_strong_{d}"), "k--", lw=0.7, label="steady state, strong k")
+        ax.set_ylabel(label)
+        ax.grid(True, lw=0.3)
+    axes[0].legend(fontsize=8)
+    axes[0].set_title(case.title, fontsize=9)
+    axes[1].set_xlabel("v (m/s)")
+    return _save(fig, path)
