@@ -260,12 +260,22 @@ def default_modes(case: Case, v: float) -> int:
     return int(max(50, np.ceil(6.0 * kappa * max(s.length for s in case.foundation) / np.pi)))
 
 
-def default_time_step(case: Case, v: float) -> float:
-    """0.03 / omega_c with omega_c the free-wave frequency at the load's wavenumber
-    (measured on case studies 1 and 2 against global modes: under 1e-3 of the peak)."""
+def default_time_step(case: Case, v: float, modes: int | None = None) -> float:
+    """The smallest of 0.03 / omega_c (omega_c the free-wave frequency at the load's
+    wavenumber), 1 / omega_N (the highest retained half mode: the held forces' steps ring it)
+    and the passage over 2000 steps.
+
+    Measured against global modes on case studies 1 and 2: under 1e-4 of the peak with
+    Richardson. The last two bounds were found by the property tests on light, soft, short
+    beams, where omega_c alone left 3e-3.
+    """
     kmax = max(s.k for s in case.foundation)
     kappa = max(np.sqrt(2.0) * (kmax / (4 * case.beam.EI)) ** 0.25, v * np.sqrt(case.beam.mu / case.beam.EI))
-    return float(0.03 / np.sqrt((case.beam.EI * kappa**4 + kmax) / case.beam.mu))
+    n = default_modes(case, v) if modes is None else modes
+    longest = max(s.length for s in case.foundation)
+    omega_n = (n * np.pi / longest) ** 2 * np.sqrt(case.beam.EI / case.beam.mu)
+    return float(min(0.03 / np.sqrt((case.beam.EI * kappa**4 + kmax) / case.beam.mu),
+                     1.0 / omega_n, case.length / v / 2000))
 
 
 @dataclass
@@ -417,8 +427,11 @@ def field(case: Case, halves, joint: Joint, v: float, x, static: bool = True) ->
     x = np.asarray(x, float)
     xj = case.edges[1]
     out = np.zeros((joint.times.size, x.size))
+    at_junction = np.isclose(x, xj, rtol=0, atol=1e-12 * case.length)
     for i, (sgn, h) in enumerate(zip((1.0, -1.0), halves)):
-        cols = np.flatnonzero(x <= xj) if h.side == "left" else np.flatnonzero(x > xj)
+        # a point on the junction gets the mean of both halves: between step ends their
+        # continuity holds only to the step error, and neither half should win
+        cols = np.flatnonzero((x < xj) | at_junction) if h.side == "left" else np.flatnonzero((x > xj) | at_junction)
         xi = x[cols] - (0.0 if h.side == "left" else xj)
         phi = h.shapes(xi)  # (N, X)
         w = joint.q[i].T @ phi
@@ -438,7 +451,7 @@ def field(case: Case, halves, joint: Joint, v: float, x, static: bool = True) ->
                 G = statics.green(h.case, xl[on], xi)
                 share = (h.shapes(xl[on]) / h.omega2[:, None]).T @ phi
                 w[on] += case.load.P * (G - share)
-        out[:, cols] = w
+        out[:, cols] += np.where(at_junction[cols], 0.5, 1.0) * w
     return out
 
 
@@ -450,7 +463,7 @@ def solve(case: Case, run: Run, numerics: dict | None = None) -> RunResult:
                                           "forces": "constant", "static_correction": True,
                                           "extrapolate": True})
     n = num.positive_int(opts, "modes", METHOD, default=default_modes(case, run.v))
-    dt = num.positive_float(opts, "dt", METHOD, default=default_time_step(case, run.v))
+    dt = num.positive_float(opts, "dt", METHOD, default=default_time_step(case, run.v, n))
     points = num.positive_int(opts, "points", METHOD, minimum=2)
     forces = num.choice(opts, "forces", METHOD, FORCES)
     static = bool(opts["static_correction"])

@@ -219,7 +219,7 @@ def spot_check(case_ref: str, v: float, reference: dict) -> dict:
     try:
         n = half_beams.default_modes(case, v)
         halves = [half_beams.build_half(case, s, n) for s in ("left", "right")]
-        step = half_beams.default_time_step(case, v)
+        step = half_beams.default_time_step(case, v, n)
         ws = []
         for h_dt in (2 * step, step):  # Richardson, as half_beams.solve does
             joint = half_beams.integrate(case, halves, v, h_dt, times)

@@ -1,0 +1,210 @@
+"""Property tests: symmetry, limiting cases, linearity, energy, agreement between methods
+and bad input, over drawn admissible cases (hypothesis; profiles in conftest.py)."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, example, given, settings
+from hypothesis import strategies as st
+
+import cases
+from analytic import global_modes, half_beams, homogeneous, modal, statics, steady_state
+from cases import CaseError
+from fem import assembly, mesh as meshing
+from fem import solve as fem_solve
+from fem.loads import MovingLoad
+from fem.newmark import integrate
+from strategies import BAD_VALUES, END_SUPPORT, POSITIVE_FIELDS, build, case_dicts
+
+SLOW = settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+def mirror(d):
+    """The mirror image: segments and supports reversed, the load entering at the other end."""
+    m = {**d, "foundation": list(reversed(d["foundation"])),
+         "supports": {"left": d["supports"]["right"], "right": d["supports"]["left"]},
+         "load": {**d["load"], "direction": "left"}}
+    return m
+
+
+def modes_of(case, n):
+    ms = global_modes.find(case, n).modes
+    ms.a = modal.modal_damping(case, ms.omega2, "test")
+    return ms
+
+
+@given(case_dicts(segments=st.integers(1, 3), lengths=st.floats(10.0, 60.0)))
+@SLOW
+def test_global_modes_mirror_symmetry(d):
+    case, twin = build(d), build(mirror(d))
+    try:
+        a, b = modes_of(case, 120), modes_of(twin, 120)
+    except CaseError:
+        assume(False)  # rigid-body-like modes of free beams are a documented limit
+    x = np.linspace(0, case.length, 97)
+    t = np.linspace(0.1, 1.3, 4) * case.length / case.load.v
+    wa = modal.field(a, case, case.load.v, x, t, static=False)
+    wb = modal.field(b, twin, twin.load.v, case.length - x, t, static=False)
+    assert np.max(np.abs(wa - wb)) <= 1e-7 * max(np.abs(wa).max(), 1e-300)
+
+
+@given(case_dicts(segments=st.just(2), lengths=st.floats(20.0, 60.0), supports=END_SUPPORT,
+                  speed=(0.2, 1.5)))
+@SLOW
+def test_fem_and_half_beams_mirror_symmetry(d):
+    case, twin = build(d), build(mirror(d))
+    v = case.load.v
+    pos = [case.from_left(0.3 * case.length)]
+    twin_pos = [twin.from_left(case.length - case.to_left(pos[0]))]
+    opts = {"element_size": 1.0}
+    fa = fem_solve.solve(case, cases.Run(v, tuple(pos)), opts)
+    fb = fem_solve.solve(twin, cases.Run(v, tuple(twin_pos)), opts)
+    assert np.allclose(fa.w, fb.w[:, ::-1], rtol=0, atol=1e-9 * np.abs(fa.w).max())
+    ha = half_beams.solve(case, cases.Run(v, tuple(pos)), {"modes": 60, "points": 81, "dt": 4e-4})
+    hb = half_beams.solve(twin, cases.Run(v, tuple(twin_pos)), {"modes": 60, "points": 81, "dt": 4e-4})
+    assert np.allclose(ha.w, hb.w[:, ::-1], rtol=0, atol=1e-7 * np.abs(ha.w).max())
+
+
+@given(case_dicts(segments=st.integers(2, 4), lengths=st.floats(10.0, 50.0),
+                  supports=st.sampled_from(["pinned", "clamped"])))
+@SLOW
+def test_equal_stiffness_reduces_to_section_2(d):
+    k = d["foundation"][0]["k"]
+    d = {**d, "foundation": [{**s, "k": k} for s in d["foundation"]]}
+    many = build(d)
+    one = build({**d, "foundation": [{"length": many.length, "k": k}]})
+    assume((one.supports.left, one.supports.right) in [("pinned", "pinned"), ("clamped", "clamped")])
+    a = modes_of(many, 150)
+    b = homogeneous.modes(one, 150)
+    x = np.linspace(0, one.length, 61)
+    t = np.array([0.3, 0.9]) * one.length / one.load.v
+    wa = modal.field(a, many, many.load.v, x, t, static=False)
+    wb = modal.field(b, one, one.load.v, x, t, static=False)
+    assert np.max(np.abs(wa - wb)) <= 1e-7 * np.abs(wb).max()
+
+
+@given(st.floats(0.5e6, 100e6), st.floats(6.4e6, 3e8))
+@settings(max_examples=15, deadline=None)
+def test_static_limit_is_hetenyi_on_long_beams(k, ei):
+    beta = (k / (4 * ei)) ** 0.25
+    L = 60.0 / beta
+    case = build({"beam": {"E": 1.0, "I": ei, "mu": 100.0}, "foundation": [{"length": L, "k": k}],
+                  "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1.0, "v": 1.0}})
+    x = np.linspace(0.4 * L, 0.6 * L, 41)
+    w = statics.green(case, [0.5 * L], x)[0]
+    r = np.abs(x - 0.5 * L)
+    ref = beta / (2 * k) * np.exp(-beta * r) * (np.cos(beta * r) + np.sin(beta * r))
+    assert np.max(np.abs(w - ref)) <= 1e-9 * ref.max()
+    ss = steady_state.deflection(case.beam, k, 1e-3 * (4 * k * ei / 100.0**2) ** 0.25, 0.0, 1.0, x - 0.5 * L)
+    assert np.max(np.abs(ss - ref)) <= 1e-5 * ref.max()
+
+
+@given(case_dicts(segments=st.integers(1, 3), lengths=st.floats(10.0, 60.0), damped=False),
+       st.floats(0.1, 10.0))
+@SLOW
+def test_linearity_in_the_load(d, factor):
+    case = build(d)
+    twice = build({**d, "load": {**d["load"], "P": d["load"]["P"] * factor}})
+    try:
+        ms = modes_of(case, 80)
+    except CaseError:
+        assume(False)
+    x = np.linspace(0, case.length, 41)
+    t = [0.5 * case.length / case.load.v]
+    w1 = modal.field(ms, case, case.load.v, x, t)
+    w2 = modal.field(ms, twice, case.load.v, x, t)
+    assert np.allclose(w2, factor * w1, rtol=1e-12, atol=1e-12 * np.abs(w2).max())
+
+
+@given(case_dicts(segments=st.integers(1, 3), lengths=st.floats(10.0, 60.0), supports=END_SUPPORT,
+                  damped=False, speed=(0.1, 0.9)))
+@settings(max_examples=10, deadline=None)
+def test_vanishing_damping_is_continuous_subcritically(d):
+    case = build(d)
+    ms0 = modes_of(case, 100)
+    x = np.linspace(0, case.length, 41)
+    t = [0.6 * case.length / case.load.v]
+    w0 = modal.field(ms0, case, case.load.v, x, t)
+    gaps = []
+    for c in (1e2, 1e1, 1e0):
+        damped = build({**d, "damping": {"c": c}})
+        ms = modes_of(damped, 100)
+        gaps.append(np.abs(modal.field(ms, damped, case.load.v, x, t) - w0).max())
+    assert gaps[2] <= gaps[1] <= gaps[0] and gaps[2] <= 1e-3 * np.abs(w0).max() + 1e-300
+
+
+@given(case_dicts(segments=st.integers(1, 3), lengths=st.floats(10.0, 40.0), supports=END_SUPPORT,
+                  damped=False))
+@settings(max_examples=8, deadline=None)
+def test_energy_constant_after_the_load_leaves(d):
+    case = build(d)
+    ms = modes_of(case, 60)
+    T = case.load_exit_time
+    t = T + np.array([0.1, 0.7, 2.3]) * T
+    q = modal.coordinates(ms, case, case.load.v, t)
+    h = 1e-7 * T
+    dq = (modal.coordinates(ms, case, case.load.v, t + h) - modal.coordinates(ms, case, case.load.v, t - h)) / (2 * h)
+    e = 0.5 * (dq**2 + ms.omega2[:, None] * q**2).sum(axis=0)
+    assert np.allclose(e, e[0], rtol=1e-5)
+    m = meshing.build(case, case.length / 40)
+    sysm = assembly.system(case, m)
+    dt = T / 400
+    hist = integrate(sysm, MovingLoad(case, m, sysm.free, case.load.v), dt, 2 * T, [], energy=True)
+    after = hist.energy[int(np.ceil(T / dt)) + 1:]
+    assert np.max(np.abs(after / after[0] - 1)) <= 1e-10
+
+
+@given(case_dicts(segments=st.just(2), lengths=st.floats(20.0, 50.0), supports=END_SUPPORT,
+                  speed=(0.2, 1.5), max_zeta=0.3))
+@example({"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87},
+          "foundation": [{"length": 30.0, "k": 20e6}, {"length": 40.0, "k": 60e6}],
+          "supports": {"left": "pinned", "right": "clamped"}, "load": {"P": 1e5, "v": 400.0}})
+@settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_methods_agree_on_two_segment_cases(d):
+    """Each converged by its own defaults: global modes, half-beams within 1e-3 of the peak,
+    the FE within 2 % (its Newmark period error, see the FE defaults)."""
+    case = build(d)
+    run = cases.Run(case.load.v, (case.from_left(0.45 * case.length), case.from_left(0.7 * case.length)))
+    g = global_modes.solve(case, run, {"points": 401})
+    h = half_beams.solve(case, run, {"points": 401})
+    f = fem_solve.solve(case, run, {})
+    peak = np.abs(g.w).max()
+    assert np.max(np.abs(g.w - h.w)) <= 1e-3 * peak
+    from compare.metrics import resample
+    assert np.max(np.abs(resample(f, g.x) - g.w)) <= 2e-2 * peak
+
+
+@given(st.sampled_from(POSITIVE_FIELDS), BAD_VALUES)
+@settings(max_examples=60, deadline=None)
+def test_bad_values_raise_case_error_naming_the_field(where, value):
+    d = {"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87}, "foundation": [{"length": 10.0, "k": 1e6}],
+         "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1e5, "v": 100.0}}
+    d[where[0]][where[1]] = value
+    with pytest.raises(CaseError) as info:
+        cases.from_dict(d)
+    assert f"{where[0]}.{where[1]}" in str(info.value)
+
+
+@given(st.text(min_size=1, max_size=8).filter(lambda s: s not in {"E", "I", "mu"}))
+@settings(max_examples=30, deadline=None)
+def test_unknown_keys_are_named(key):
+    d = {"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87, key: 1.0},
+         "foundation": [{"length": 10.0, "k": 1e6}],
+         "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1e5, "v": 100.0}}
+    with pytest.raises(CaseError) as info:
+        cases.from_dict(d)
+    assert repr(key) in str(info.value)
+
+
+@given(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=4), st.none(),
+                 st.lists(st.floats(), max_size=2)))
+@settings(max_examples=40, deadline=None)
+def test_bad_segments_never_leak_other_exceptions(value):
+    d = {"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87}, "foundation": [{"length": value, "k": 1e6}],
+         "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1e5, "v": 100.0}}
+    try:
+        case = cases.from_dict(d)
+    except CaseError as exc:
+        assert "foundation[0].length" in str(exc)
+    else:
+        assert case.length > 0 and math.isfinite(case.length)
