@@ -15,7 +15,7 @@ from pathlib import Path
 from .model import SUPPORTS, Beam, Case, CaseError, Damping, Load, Run, Segment, Supports
 
 _TOP_KEYS = {"name", "title", "beam", "foundation", "supports", "load", "damping", "runs", "numerics",
-             "tolerances", "report", "sweep"}
+             "tolerances", "report", "sweep", "spectrum"}
 TOLERANCES = {"displacement", "analytic", "frequency"}
 _REQUIRED = ("beam", "foundation", "supports", "load")
 
@@ -107,9 +107,24 @@ def from_dict(data: dict, default_name: str = "case") -> Case:
             raise CaseError(f"sweep.count: must be an integer >= 2, got {count!r}")
         exclude = _number(sw, "exclude", "sweep", minimum=0.0) if "exclude" in sw else 20.0
         sweep = {"v_min": v_min, "v_max": v_max, "count": count, "exclude": exclude}
+    spectrum = None
+    if "spectrum" in data:
+        spc = _table(data["spectrum"], "spectrum")
+        _keys(spc, {"k", "element_sizes"}, "spectrum")
+        spectrum = {}
+        for key in ("k", "element_sizes"):
+            vals = _list(spc.get(key), f"spectrum.{key}", required=True)
+            if not vals:
+                raise CaseError(f"spectrum.{key}: must not be empty")
+            spectrum[key] = [_finite(v, f"spectrum.{key}[{i}]") for i, v in enumerate(vals)]
+            bad = [v for v in spectrum[key] if v <= 0]
+            if bad:
+                raise CaseError(f"spectrum.{key}: values must be positive, got {bad[0]!r}")
     rep = _table(data.get("report", {}), "report")
     _keys(rep, {"length_study"}, "report")
     extra = {} if sweep is None else {"sweep": sweep}
+    if spectrum is not None:
+        extra["spectrum"] = spectrum
     if "length_study" in rep:
         if not isinstance(rep["length_study"], bool):
             raise CaseError(f"report.length_study: must be true or false, got {rep['length_study']!r}")

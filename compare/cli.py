@@ -86,6 +86,10 @@ def parser() -> argparse.ArgumentParser:
     swp.add_argument("--scheduler", metavar="ADDRESS", help="a Dask distributed scheduler (pip install beamjump[cluster])")
     swp.add_argument("--spots", type=int, default=3, help="spot checks by half-beams and FE per case")
 
+    spc = sub.add_parser("spectrum", help="FE frequency errors vs mesh and formulation, mode-order swaps")
+    spc.add_argument("cases", nargs="*", help="cases with a [spectrum] section (default: the bundled two)")
+    spc.add_argument("--out", default="reports")
+
     rep = sub.add_parser("report", help="run every method on cases and write reports")
     rep.add_argument("cases", nargs="*")
     rep.add_argument("--all", action="store_true", help="every bundled case with runs")
@@ -98,7 +102,7 @@ def main(argv=None) -> int:
     args = parser().parse_args(argv)
     try:
         return {"info": _info, "run": _run, "modes": _modes, "report": _report,
-                "sweep": _sweep}[args.command](args)
+                "sweep": _sweep, "spectrum": _spectrum}[args.command](args)
     except CaseError as exc:
         print(f"beamjump: error: {exc}", file=sys.stderr)
         return 2
@@ -220,6 +224,11 @@ def _sweep(args) -> int:
         except ImportError:
             raise CaseError("--scheduler: dask is not installed (pip install beamjump[cluster])") from None
     return sweep.main(names, args.out, args.workers, args.scheduler, args.spots)
+
+
+def _spectrum(args) -> int:
+    from . import spectrum
+    return spectrum.main(args.cases, args.out)
 
 
 def _report(args) -> int:

@@ -27,6 +27,8 @@ class System:
     C: sp.csr_matrix | None
     free: np.ndarray  # global DOF index of each free DOF
     options: dict
+    observe: sp.csr_matrix | None = None  # free DOFs -> w at mesh.x (None: Hermite nodal w)
+    observe_slope: sp.csr_matrix | None = None  # free DOFs -> w' at mesh.x
 
 
 def _assemble(mesh: Mesh, blocks: np.ndarray, n_dofs: int) -> sp.csr_matrix:

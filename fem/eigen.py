@@ -45,6 +45,8 @@ def spectrum(sysm: System, count: int | None = None) -> Spectrum:
     order = np.argsort(vals)
     vals, vecs = vals[order], vecs[:, order]
     vecs = vecs / np.sqrt(np.einsum("im,im->m", vecs, sysm.M @ vecs))
+    if sysm.observe is not None:  # splines: w at the breaks from the control points
+        return Spectrum(np.sqrt(np.maximum(vals, 0.0)), (sysm.observe @ vecs).T, sysm.mesh.x)
     full = np.zeros((sysm.mesh.n_dofs, vals.size))
     full[sysm.free] = vecs
     return Spectrum(np.sqrt(np.maximum(vals, 0.0)), full[0::2].T, sysm.mesh.x)

@@ -61,11 +61,15 @@ def integrate(sysm: System, load, dt: float, t_end: float, snapshot_times=(), be
     F_old[n] = 0.0
     # initial acceleration from rest: M a(0) = F(0) (zero on DOFs without inertia)
     acc = _initial_acceleration(M, F_old[:n])
-    wdofs = np.flatnonzero(sysm.free % 2 == 0)
-    node_of = sysm.free[wdofs] // 2
+    obs = sysm.observe
+    if obs is None:  # Hermite: w is a DOF at every node
+        wdofs = np.flatnonzero(sysm.free % 2 == 0)
+        node_of = sysm.free[wdofs] // 2
+    else:
+        node_of = np.arange(sysm.mesh.x.size)
     w_max = np.zeros(sysm.mesh.x.size)
     w_min = np.zeros(sysm.mesh.x.size)
-    wmax_f, wmin_f = np.zeros(wdofs.size), np.zeros(wdofs.size)
+    wmax_f, wmin_f = np.zeros(node_of.size), np.zeros(node_of.size)
     snaps = np.sort(np.asarray(snapshot_times, float))
     out = np.zeros((snaps.size, n))
     field_t, field_u = [], []
@@ -97,7 +101,7 @@ def integrate(sysm: System, load, dt: float, t_end: float, snapshot_times=(), be
             h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
             out[si] = h00 * u + h10 * dt * v + h01 * u_new + h11 * dt * v_new
             si += 1
-        w_now = u_new[wdofs]
+        w_now = u_new[wdofs] if obs is None else obs @ u_new
         np.maximum(wmax_f, w_now, out=wmax_f)
         np.minimum(wmin_f, w_now, out=wmin_f)
         u, v, acc = u_new, v_new, a_new

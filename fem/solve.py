@@ -13,12 +13,12 @@ import numpy as np
 from cases import Case, CaseError, Run, RunResult
 from cases import numerics as num
 
-from . import assembly, mesh as meshing
+from . import assembly, mesh as meshing, splines
 from .loads import MovingLoad
 from .newmark import integrate
 
 METHOD = "fem"
-DEFAULTS = {"element_size": None, "dt": None, "dt_factor": None, "mass": "consistent",
+DEFAULTS = {"element": "hermite", "element_size": None, "dt": None, "dt_factor": None, "mass": "consistent",
             "foundation": "consistent", "load": "consistent", "beta": None, "gamma": None, "alpha": 0.0}
 
 
@@ -57,9 +57,14 @@ def prepare(case: Case, v: float, numerics: dict | None):
     else:
         dt_default = default_time_step(case, v, h)
     dt = num.positive_float(opts, "dt", METHOD, default=dt_default)
-    for key, allowed in (("mass", ("consistent", "lumped")), ("foundation", ("consistent", "nodal")),
-                         ("load", ("consistent", "nodal"))):
+    for key, allowed in (("element", ("hermite", "spline")), ("mass", ("consistent", "lumped")),
+                         ("foundation", ("consistent", "nodal")), ("load", ("consistent", "nodal"))):
         num.choice(opts, key, METHOD, allowed)
+    if opts["element"] == "spline":
+        if (opts["mass"], opts["foundation"], opts["load"]) != ("consistent",) * 3:
+            raise CaseError(f"numerics.{METHOD}: the spline element takes consistent mass, foundation and load")
+        sysm = splines.system(case, h)
+        return opts, h, dt, sysm.mesh, sysm
     mesh = meshing.build(case, h)
     sysm = assembly.system(case, mesh, opts["mass"], opts["foundation"], METHOD)
     return opts, h, dt, mesh, sysm
@@ -70,18 +75,25 @@ def solve(case: Case, run: Run, numerics: dict | None = None) -> RunResult:
     if run.v <= 0:
         raise CaseError(f"{METHOD}: v must be positive, got {run.v!r}")
     opts, h, dt, mesh, sysm = prepare(case, run.v, numerics)
-    load = MovingLoad(case, mesh, sysm.free, run.v, opts["load"])
+    load = splines.SplineLoad(case, sysm, run.v) if opts["element"] == "spline" else \
+        MovingLoad(case, mesh, sysm.free, run.v, opts["load"])
     times = np.array([case.time_at(p, run.v) for p in run.positions])
     hist = integrate(sysm, load, dt, float(times.max()) if times.size else 0.0, times,
                      beta=opts["beta"], gamma=opts["gamma"], alpha=opts["alpha"])
     order = np.argsort(times, kind="stable")
-    full = np.zeros((times.size, mesh.n_dofs))
-    full[np.ix_(order, sysm.free)] = hist.u
-    w = full[:, 0::2]
+    if sysm.observe is not None:
+        u = np.zeros((times.size, sysm.free.size))
+        u[order] = hist.u
+        w, slopes = (sysm.observe @ u.T).T, (sysm.observe_slope @ u.T).T
+    else:
+        full = np.zeros((times.size, mesh.n_dofs))
+        full[np.ix_(order, sysm.free)] = hist.u
+        w, slopes = full[:, 0::2], full[:, 1::2]
     return RunResult(method=METHOD, v=run.v, x=case.from_left(mesh.x), positions=np.asarray(run.positions),
                      w=w, runtime_s=time.perf_counter() - t0,
                      numerics={"element_size": float(mesh.h.max()), "dt": dt, "steps": hist.steps,
                                "dofs": int(sysm.free.size), "mass": opts["mass"],
                                "foundation": opts["foundation"], "load": opts["load"],
-                               "beta": hist.beta, "gamma": hist.gamma, "alpha": opts["alpha"]},
-                     extra={"slopes": full[:, 1::2]})
+                               "beta": hist.beta, "gamma": hist.gamma, "alpha": opts["alpha"],
+                               "element": opts["element"]},
+                     extra={"slopes": slopes})

@@ -1,6 +1,7 @@
 """Hypothesis strategies for physically admissible (and inadmissible) cases, shared by the
 property tests. Numerics are kept coarse so each example is fast."""
 import math
+import os
 
 from hypothesis import strategies as st
 
@@ -41,3 +42,8 @@ def build(d):
 BAD_VALUES = st.one_of(st.just(0.0), st.floats(-1e9, -1e-9), st.just(math.nan), st.just(math.inf),
                        st.just(-math.inf), st.text(max_size=3), st.booleans(), st.lists(st.integers(), max_size=2))
 POSITIVE_FIELDS = [("beam", "E"), ("beam", "I"), ("beam", "mu"), ("load", "v")]
+
+
+def examples(n: int) -> int:
+    """Per-test example counts, 20 times larger under HYPOTHESIS_PROFILE=deep."""
+    return n * (20 if os.environ.get("HYPOTHESIS_PROFILE") == "deep" else 1)

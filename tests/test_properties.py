@@ -14,9 +14,9 @@ from fem import assembly, mesh as meshing
 from fem import solve as fem_solve
 from fem.loads import MovingLoad
 from fem.newmark import integrate
-from strategies import BAD_VALUES, END_SUPPORT, POSITIVE_FIELDS, build, case_dicts
+from strategies import BAD_VALUES, END_SUPPORT, POSITIVE_FIELDS, build, case_dicts, examples
 
-SLOW = settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SLOW = settings(max_examples=examples(6), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 def mirror(d):
@@ -84,7 +84,7 @@ def test_equal_stiffness_reduces_to_section_2(d):
 
 
 @given(st.floats(0.5e6, 100e6), st.floats(6.4e6, 3e8))
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=examples(15), deadline=None)
 def test_static_limit_is_hetenyi_on_long_beams(k, ei):
     beta = (k / (4 * ei)) ** 0.25
     L = 60.0 / beta
@@ -118,7 +118,7 @@ def test_linearity_in_the_load(d, factor):
 
 @given(case_dicts(segments=st.integers(1, 3), lengths=st.floats(10.0, 60.0), supports=END_SUPPORT,
                   damped=False, speed=(0.1, 0.9)))
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=examples(10), deadline=None)
 def test_vanishing_damping_is_continuous_subcritically(d):
     case = build(d)
     ms0 = modes_of(case, 100)
@@ -135,7 +135,7 @@ def test_vanishing_damping_is_continuous_subcritically(d):
 
 @given(case_dicts(segments=st.integers(1, 3), lengths=st.floats(10.0, 40.0), supports=END_SUPPORT,
                   damped=False))
-@settings(max_examples=8, deadline=None)
+@settings(max_examples=examples(8), deadline=None)
 def test_energy_constant_after_the_load_leaves(d):
     case = build(d)
     ms = modes_of(case, 60)
@@ -159,7 +159,7 @@ def test_energy_constant_after_the_load_leaves(d):
 @example({"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87},
           "foundation": [{"length": 30.0, "k": 20e6}, {"length": 40.0, "k": 60e6}],
           "supports": {"left": "pinned", "right": "clamped"}, "load": {"P": 1e5, "v": 400.0}})
-@settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(5), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 def test_methods_agree_on_two_segment_cases(d):
     """Each converged by its own defaults: global modes, half-beams within 1e-3 of the peak,
     the FE within 2 % (its Newmark period error, see the FE defaults)."""
@@ -175,7 +175,7 @@ def test_methods_agree_on_two_segment_cases(d):
 
 
 @given(st.sampled_from(POSITIVE_FIELDS), BAD_VALUES)
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 def test_bad_values_raise_case_error_naming_the_field(where, value):
     d = {"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87}, "foundation": [{"length": 10.0, "k": 1e6}],
          "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1e5, "v": 100.0}}
@@ -186,7 +186,7 @@ def test_bad_values_raise_case_error_naming_the_field(where, value):
 
 
 @given(st.text(min_size=1, max_size=8).filter(lambda s: s not in {"E", "I", "mu"}))
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30), deadline=None)
 def test_unknown_keys_are_named(key):
     d = {"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87, key: 1.0},
          "foundation": [{"length": 10.0, "k": 1e6}],
@@ -198,7 +198,7 @@ def test_unknown_keys_are_named(key):
 
 @given(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=4), st.none(),
                  st.lists(st.floats(), max_size=2)))
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 def test_bad_segments_never_leak_other_exceptions(value):
     d = {"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87}, "foundation": [{"length": value, "k": 1e6}],
          "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1e5, "v": 100.0}}

@@ -1,0 +1,137 @@
+"""Smooth-spline (isogeometric, C^(p-1) B-spline) beam discretisation (Cottrell et al.,
+ref. [11] of the paper): the same foundation, damping and moving loads as the Hermite
+model, but a spectrum without the Hermite element's optical branch.
+
+Open uniform knot vectors per segment joined with full smoothness, so the control
+points at the ends interpolate w (pinned: first control point fixed; clamped: the first
+two). Matrices are scipy.sparse, half-bandwidth p.
+
+>>> from cases import load
+>>> s = system(load("homogeneous_pinned"), 1.0)
+>>> s.K.shape[0] == s.basis.shape[1] - 2
+True
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.interpolate import BSpline
+
+from cases import Case, CaseError
+
+from .assembly import System
+from .mesh import Mesh
+
+
+@dataclass
+class SplineSpace:
+    knots: np.ndarray
+    degree: int
+    breaks: np.ndarray  # distinct knots (element ends), from the left end
+
+    @property
+    def size(self) -> int:
+        return self.knots.size - self.degree - 1
+
+    def evaluate(self, x, derivative: int = 0) -> sp.csr_matrix:
+        """Basis functions (or derivatives) at x: (len(x), size)."""
+        x = np.clip(np.asarray(x, float), self.knots[0], self.knots[-1])
+        return sp.csr_matrix(BSpline.design_matrix(x, self.knots, self.degree).toarray()
+                             if derivative == 0 else _derivative_matrix(self, x, derivative))
+
+
+def _derivative_matrix(space: SplineSpace, x, derivative):
+    eye = np.eye(space.size)
+    out = np.empty((x.size, space.size))
+    for j in range(space.size):
+        out[:, j] = BSpline(space.knots, eye[j], space.degree).derivative(derivative)(x)
+    return out
+
+
+def space(case: Case, h: float, degree: int = 3) -> SplineSpace:
+    """Elements of size at most h on each segment (a break at every stiffness change)."""
+    if not (np.isfinite(h) and h > 0):
+        raise CaseError(f"numerics.fem.element_size: must be a positive number, got {h!r}")
+    breaks = [0.0]
+    x0 = 0.0
+    for s in case.foundation:
+        n = max(1, int(np.ceil(s.length / h - 1e-9)))
+        breaks += list(x0 + s.length * np.arange(1, n + 1) / n)
+        x0 += s.length
+    breaks = np.array(breaks)
+    breaks[-1] = case.length
+    knots = np.concatenate([np.full(degree, breaks[0]), breaks, np.full(degree, breaks[-1])])
+    return SplineSpace(knots, degree, breaks)
+
+
+def system(case: Case, h: float, degree: int = 3, gauss: int | None = None) -> System:
+    """K (bending + foundation), M and C on the free control points, as a fem System."""
+    sp_ = space(case, h, degree)
+    g, wg = np.polynomial.legendre.leggauss(gauss or degree + 2)
+    a, b = sp_.breaks[:-1], sp_.breaks[1:]
+    xq = ((a + b)[:, None] / 2 + (b - a)[:, None] / 2 * g[None, :]).ravel()
+    wq = ((b - a)[:, None] / 2 * wg[None, :]).ravel()
+    seg = np.clip(np.searchsorted(case.edges, xq, side="right") - 1, 0, len(case.foundation) - 1)
+    kq = np.array([s.k for s in case.foundation])[seg]
+    B0 = sp_.evaluate(xq)
+    B2 = sp.csr_matrix(_derivative_matrix(sp_, xq, 2))
+    W = sp.diags(wq)
+    Kb = (B2.T @ W @ B2) * case.beam.EI
+    Kf = B0.T @ sp.diags(wq * kq) @ B0
+    M = (B0.T @ W @ B0) * case.beam.mu
+    d = case.damping
+    if d.kind == "none":
+        C = None
+    elif d.kind == "viscous":
+        C = M * (d.c / case.beam.mu)
+    elif d.kind == "rayleigh":
+        C = d.alpha * M + d.beta * (Kb + Kf)
+    else:
+        raise CaseError(f"fem: damping kind {d.kind!r} cannot be represented (use c or alpha/beta)")
+    n = sp_.size
+    fixed = {"pinned": [0], "clamped": [0, 1], "free": []}
+    drop = set(fixed[case.supports.left]) | {n - 1 - i for i in fixed[case.supports.right]}
+    free = np.array([i for i in range(n) if i not in drop])
+
+    def pick(A):
+        return None if A is None else sp.csr_matrix(A)[free][:, free].tocsr()
+
+    mesh = Mesh(x=sp_.breaks, h=np.diff(sp_.breaks), k=np.zeros(sp_.breaks.size - 1),
+                segment=np.zeros(sp_.breaks.size - 1, int))
+    observe = sp_.evaluate(sp_.breaks)[:, free].tocsr()
+    slope = sp.csr_matrix(_derivative_matrix(sp_, sp_.breaks, 1))[:, free].tocsr()
+    out = System(mesh, pick(Kb + Kf), pick(M), pick(C), free, {"element": "spline", "degree": degree},
+                 observe, slope)
+    out.space = sp_
+    return out
+
+
+class SplineLoad:
+    """The moving force on the spline space: P times the p + 1 basis functions at its position."""
+
+    def __init__(self, case: Case, sysm: System, v: float):
+        self.space, self.v = sysm.space, v
+        self.P, self.start, self.d = case.load.P, case.load_start, case.load.direction
+        self.t_exit = abs((case.length if self.d > 0 else 0.0) - self.start) / v
+        self.n_free = sysm.free.size
+        self.to_free = np.full(self.space.size, -1)
+        self.to_free[sysm.free] = np.arange(sysm.free.size)
+
+    def table(self, times):
+        times = np.asarray(times, float)
+        on = (times >= 0) & (times <= self.t_exit * (1 + 1e-12))
+        x = np.clip(self.start + self.d * self.v * times, self.space.knots[0], self.space.knots[-1])
+        B = BSpline.design_matrix(x, self.space.knots, self.space.degree).tocsr()
+        p1 = self.space.degree + 1
+        idx = np.full((times.size, p1), self.n_free)
+        val = np.zeros((times.size, p1))
+        for r in range(times.size):  # p + 1 entries a row, in order
+            cols = B.indices[B.indptr[r]:B.indptr[r + 1]]
+            vals = B.data[B.indptr[r]:B.indptr[r + 1]]
+            m = self.to_free[cols]
+            ok = (m >= 0) & on[r]
+            idx[r, :ok.sum()] = m[ok]
+            val[r, :ok.sum()] = self.P * vals[ok]
+        return idx, val

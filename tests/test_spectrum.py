@@ -1,0 +1,106 @@
+"""The FE spectrum: the Hermite element's own dispersion relation, spline convergence,
+and the spectrum study's outputs."""
+import json
+
+import numpy as np
+import pytest
+
+from compare import spectrum
+from fem import assembly, eigen, mesh as meshing, splines
+from helpers import make_case
+
+EI, MU = 210e9 * 6110e-8, 119.87
+
+
+def bloch_frequencies(h, kappa, k):
+    """Acoustic and optical branches of an infinite uniform Hermite mesh (element matrices
+    written out here): omega^2 from the 2x2 Bloch problem at wavenumber kappa."""
+    Ke = EI / h**3 * np.array([[12, 6 * h, -12, 6 * h], [6 * h, 4 * h * h, -6 * h, 2 * h * h],
+                               [-12, -6 * h, 12, -6 * h], [6 * h, 2 * h * h, -6 * h, 4 * h * h]])
+    Me = h / 420 * np.array([[156, 22 * h, 54, -13 * h], [22 * h, 4 * h * h, 13 * h, -3 * h * h],
+                             [54, 13 * h, 156, -22 * h], [-13 * h, -3 * h * h, -22 * h, 4 * h * h]])
+    Ke = Ke + k * Me
+    Me = MU * Me
+    ph = np.exp(1j * kappa * h)
+
+    def bloch(A):
+        return A[:2, :2] + A[2:, 2:] + A[:2, 2:] * ph + A[2:, :2] / ph
+
+    from scipy.linalg import eigh
+    return np.sqrt(eigh(bloch(Ke), bloch(Me), eigvals_only=True))
+
+
+@pytest.mark.parametrize("h,j", [(0.5, 37), (0.5, 180), (0.25, 150), (1.0, 90)])
+def test_hermite_error_follows_the_periodic_element(h, j):
+    L, k = 100.0, 10e6
+    case = make_case([(L, k)])
+    om = eigen.spectrum(assembly.system(case, meshing.build(case, h))).omega
+    # pinned ends select kappa = j pi / L; the first N modes lie on the acoustic branch
+    acoustic = bloch_frequencies(h, j * np.pi / L, k)[0]
+    assert om[j - 1] == pytest.approx(acoustic, rel=1e-10)
+
+
+def test_splines_converge_at_fourth_order_and_beat_hermite_per_dof():
+    case = make_case([(20.0, 1e6)])
+    j = 6
+    exact = np.sqrt((j * np.pi / 20) ** 4 * EI / MU + 1e6 / MU)
+    hs = np.array([1.0, 0.5, 0.25])
+    errs = [eigen.spectrum(splines.system(case, h)).omega[j - 1] / exact - 1 for h in hs]
+    slopes = np.diff(np.log(errs)) / np.diff(np.log(hs))
+    assert np.all(np.abs(slopes - 4.0) < 0.3), slopes
+    # per DOF: the spline space of size N + 3 against Hermite's 2N + 2
+    herm = eigen.spectrum(assembly.system(case, meshing.build(case, 0.5))).omega
+    spl = eigen.spectrum(splines.system(case, 0.25)).omega
+    assert abs(spl[j - 1] / exact - 1) < abs(herm[j - 1] / exact - 1)
+
+
+def test_spline_transient_matches_hermite():
+    from fem import solve as fem_solve
+    import cases
+    case = make_case([(30.0, 2e6), (30.0, 6e6)], v=120.0, damping={"c": 2e3})
+    run = cases.Run(120.0, (-5.0, 10.0))
+    a = fem_solve.solve(case, run, {"element": "hermite", "element_size": 0.1})
+    b = fem_solve.solve(case, run, {"element": "spline", "element_size": 0.1})
+    from compare.metrics import resample
+    assert np.max(np.abs(resample(b, a.x) - a.w)) <= 1e-3 * np.abs(a.w).max()
+
+
+def test_lumped_mass_on_a_stiff_foundation_swaps_low_modes():
+    # the mechanism behind Section 4's swapped modes: nearly equal low frequencies on a stiff
+    # foundation, reordered by the element's own error
+    case = make_case([(100.0, 100e6)])
+    consistent = spectrum.one(case, 1.0, ("hermite", "consistent", "consistent"))
+    lumped = spectrum.one(case, 1.0, ("hermite", "lumped", "consistent"))
+    assert consistent["swaps"] == 0
+    assert lumped["swaps"] > 0 and lumped["lowest_swapped"] == 1
+
+
+def test_study_outputs(tmp_path):
+    case = tmp_path / "tiny_spectrum.toml"
+    case.write_text("""
+name = "tiny_spectrum"
+[beam]
+E = 210e9
+I = 6110e-8
+mu = 119.87
+[[foundation]]
+length = 100.0
+k = 10e6
+[supports]
+left = "pinned"
+right = "pinned"
+[load]
+P = 1.0
+v = 1.0
+[spectrum]
+k = [10e6]
+element_sizes = [1.0, 0.5]
+""")
+    m = spectrum.study([str(case)], tmp_path)
+    data = json.loads((tmp_path / "spectrum" / "metrics.json").read_text())
+    e = data["entries"][0]
+    for key in ("n_elements", "k", "EI", "mu", "length", "supports", "mass", "foundation", "relative_error"):
+        assert key in e
+    assert len(data["entries"]) == 2 * len(spectrum.FORMULATIONS)
+    assert (tmp_path / "spectrum" / "report.md").read_text().count("![") == 1
+    assert m["paper"]
