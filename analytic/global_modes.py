@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cases import Case, CaseError, RunResult
+from cases import Case, CaseError, RunResult, load_wavenumber
 from cases import numerics as num
 
 from . import assembly, modal, segments
@@ -304,9 +304,7 @@ def default_modes(case: Case, v: float) -> int:
     Measured (static correction on, against 6000 modes): case study 1 reaches 5e-6 of the
     peak at 188.65 m/s and 2e-6 at 377.3 m/s, case study 2 about 1e-5 (benchmarks/).
     """
-    kmax = max(s.k for s in case.foundation)
-    kappa = max(np.sqrt(2.0) * (kmax / (4 * case.beam.EI)) ** 0.25,
-                v * np.sqrt(case.beam.mu / case.beam.EI))
+    kappa = load_wavenumber(case, v)
     return int(max(50, np.ceil(6.0 * kappa * case.length / np.pi)))
 
 

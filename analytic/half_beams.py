@@ -26,7 +26,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from cases import Beam, Case, CaseError, Load, Run, RunResult, Segment, Supports
+from cases import Case, CaseError, Load, Run, RunResult, Segment, Supports, load_wavenumber
 from cases import numerics as num
 
 from . import duhamel, homogeneous, modal, segments, statics
@@ -255,8 +255,7 @@ def _check(case: Case):
 def default_modes(case: Case, v: float) -> int:
     """Per half: the same wavenumber rule as the global modes (6 x the largest of the static
     and moving-load wavenumbers), on the longer half."""
-    kmax = max(s.k for s in case.foundation)
-    kappa = max(np.sqrt(2.0) * (kmax / (4 * case.beam.EI)) ** 0.25, v * np.sqrt(case.beam.mu / case.beam.EI))
+    kappa = load_wavenumber(case, v)
     return int(max(50, np.ceil(6.0 * kappa * max(s.length for s in case.foundation) / np.pi)))
 
 
@@ -270,7 +269,7 @@ def default_time_step(case: Case, v: float, modes: int | None = None) -> float:
     beams, where omega_c alone left 3e-3.
     """
     kmax = max(s.k for s in case.foundation)
-    kappa = max(np.sqrt(2.0) * (kmax / (4 * case.beam.EI)) ** 0.25, v * np.sqrt(case.beam.mu / case.beam.EI))
+    kappa = load_wavenumber(case, v)
     n = default_modes(case, v) if modes is None else modes
     longest = max(s.length for s in case.foundation)
     omega_n = (n * np.pi / longest) ** 2 * np.sqrt(case.beam.EI / case.beam.mu)

@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from cases import Case, CaseError, Run, RunResult, winkler_beta
+from cases import Case, CaseError, Run, RunResult, load_wavenumber
 from cases import numerics as num
 
 from . import modal
@@ -95,8 +95,7 @@ def modes(case: Case, n: int, method: str = METHOD) -> modal.ModeSet:
 
 def default_modes(case: Case, v: float) -> int:
     """Modes up to a wavenumber 25 times the largest of the static and moving-load ones."""
-    kmax = max(s.k for s in case.foundation)
-    kappa = max(winkler_beta(case.beam, kmax) * np.sqrt(2.0), v * np.sqrt(case.beam.mu / case.beam.EI))
+    kappa = load_wavenumber(case, v)
     return int(max(50, np.ceil(25.0 * kappa * case.length / np.pi)))
 
 

@@ -186,3 +186,11 @@ def critical_velocity(beam: Beam, k: float) -> float:
 def winkler_beta(beam: Beam, k: float) -> float:
     """beta = (k / (4 EI))^(1/4), the static decay wavenumber (1/m)."""
     return (k / (4.0 * beam.EI)) ** 0.25
+
+
+def load_wavenumber(case: "Case", v: float) -> float:
+    """The largest wavenumber a moving load excites (1/m): sqrt(2) beta of the stiffest
+    segment (the static shape's) or v sqrt(mu / EI) (bending waves keeping pace with the load).
+    Methods size their modes, meshes and steps from it."""
+    kmax = max(s.k for s in case.foundation)
+    return max(math.sqrt(2.0) * winkler_beta(case.beam, kmax), v * math.sqrt(case.beam.mu / case.beam.EI))

@@ -6,7 +6,6 @@ Negative values work as typed: ``--positions -1,7,60``.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 
@@ -220,7 +219,7 @@ def _sweep(args) -> int:
         raise CaseError(f"--workers: must be >= 1, got {args.workers}")
     if args.scheduler:
         try:
-            import dask.distributed  # noqa: F401
+            import dask.distributed  # noqa: F401  (only checking it is there)
         except ImportError:
             raise CaseError("--scheduler: dask is not installed (pip install beamjump[cluster])") from None
     return sweep.main(names, args.out, args.workers, args.scheduler, args.spots)

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from analytic import global_modes, half_beams, modal, steady_state
-from cases import Case, CaseError, Run, load
+from cases import Case, CaseError, load
 from fem import solve as fem_solve
 from fem.loads import MovingLoad
 from fem.newmark import integrate

@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 
-from cases import Case, CaseError, Run, RunResult
+from cases import Case, CaseError, Run, RunResult, load_wavenumber
 from cases import numerics as num
 
 from . import assembly, mesh as meshing, splines
@@ -22,12 +22,6 @@ DEFAULTS = {"element": "hermite", "element_size": None, "dt": None, "dt_factor":
             "foundation": "consistent", "load": "consistent", "beta": None, "gamma": None, "alpha": 0.0}
 
 
-def _wavenumber(case: Case, v: float) -> float:
-    """The largest of the static and moving-load wavenumbers (1/m)."""
-    kmax = max(s.k for s in case.foundation)
-    return max(np.sqrt(2.0) * (kmax / (4 * case.beam.EI)) ** 0.25, v * np.sqrt(case.beam.mu / case.beam.EI))
-
-
 def _case_speed(case: Case) -> float:
     return max([case.load.v] + [r.v for r in case.runs])
 
@@ -35,7 +29,7 @@ def _case_speed(case: Case) -> float:
 def default_element_size(case: Case) -> float:
     """20 elements per shortest relevant wavelength at the case's highest speed, at most 0.25 m
     (one mesh for every run of a case, so their snapshots share x)."""
-    return float(min(0.25, 2 * np.pi / _wavenumber(case, _case_speed(case)) / 20))
+    return float(min(0.25, 2 * np.pi / load_wavenumber(case, _case_speed(case)) / 20))
 
 
 def default_time_step(case: Case, v: float, h: float) -> float:
@@ -44,7 +38,7 @@ def default_time_step(case: Case, v: float, h: float) -> float:
     Newmark's period error, not the mesh, dominates (measured on case studies 1 and 2
     against global modes: dt = h/(4v) leaves up to 6 % of the peak, this default 0.2-0.4 %).
     """
-    kappa = _wavenumber(case, v)
+    kappa = load_wavenumber(case, v)
     omega_c = np.sqrt((case.beam.EI * kappa**4 + max(s.k for s in case.foundation)) / case.beam.mu)
     return float(min(0.25 * h / v, 0.03 / omega_c))
 

@@ -7,7 +7,6 @@ import pytest
 import cases
 from compare import frequencies, mac, metrics
 from compare.cli import main
-from compare.report import case_report
 
 
 def test_identical_curves_give_zero_and_a_shift_gives_the_shift():
