@@ -130,4 +130,6 @@ def clamped_count(p):
     sech = 1.0 / np.cosh(np.minimum(x, 700.0))
     sgn = np.sign(sech - np.cos(x))
     J = i - (1.0 - (-1.0) ** i * sgn) / 2.0
-    return np.where(p > 0, J, 0.0).astype(int)
+    # below the first root (4.730) sech x - cos x ~ x^4 / 6 rounds to zero or below for small
+    # x: the count is 0 there (found by the property tests: J = -1 at beta l ~ 1e-4)
+    return np.where((p > 0) & (x > 4.0), J, 0.0).astype(int)

@@ -168,6 +168,8 @@ def test_clamped_count_matches_the_clamped_roots():
     lam, _ = homogeneous.roots(("clamped", "clamped"), 60)
     x = np.linspace(0.01, 190.0, 50001)
     assert np.array_equal(segments.clamped_count(x**4), np.searchsorted(lam, x))
+    # where sech x - cos x ~ x^4 / 6 underflows (found by the property tests)
+    assert np.all(segments.clamped_count(np.array([1e-20, 1e-16, 1e-12, 1e-8])) == 0)
 
 
 def test_bad_requests_raise_case_error():

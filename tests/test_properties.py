@@ -50,6 +50,9 @@ def test_global_modes_mirror_symmetry(d):
 
 @given(case_dicts(segments=st.just(2), lengths=st.floats(20.0, 60.0), supports=END_SUPPORT,
                   speed=(0.2, 1.5)))
+@example({"beam": {"E": 210e9, "I": 3.0476190476190475e-05, "mu": 60.0},  # found: junction asymmetry
+          "foundation": [{"length": 20.0, "k": 1e5}, {"length": 20.0, "k": 1e5}],
+          "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1e4, "v": 163.29931618554522}})
 @SLOW
 def test_fem_and_half_beams_mirror_symmetry(d):
     case, twin = build(d), build(mirror(d))
@@ -67,6 +70,9 @@ def test_fem_and_half_beams_mirror_symmetry(d):
 
 @given(case_dicts(segments=st.integers(2, 4), lengths=st.floats(10.0, 50.0),
                   supports=st.sampled_from(["pinned", "clamped"])))
+@example({"beam": {"E": 210e9, "I": 4.430441904761905e-05, "mu": 60.0},  # found: J = -1 at p ~ 0
+          "foundation": [{"length": 10.0, "k": 1e5}, {"length": 11.0, "k": 1e5}, {"length": 13.0, "k": 1e5}],
+          "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1e4, "v": 179.31059755930215}})
 @SLOW
 def test_equal_stiffness_reduces_to_section_2(d):
     k = d["foundation"][0]["k"]
@@ -130,7 +136,10 @@ def test_vanishing_damping_is_continuous_subcritically(d):
         damped = build({**d, "damping": {"c": c}})
         ms = modes_of(damped, 100)
         gaps.append(np.abs(modal.field(ms, damped, case.load.v, x, t) - w0).max())
-    assert gaps[2] <= gaps[1] <= gaps[0] and gaps[2] <= 1e-3 * np.abs(w0).max() + 1e-300
+    # the damped response tends to the undamped one linearly in c: a continuous limit
+    # (an absolute threshold was arbitrary: the deep profile found c = 1 sitting on it)
+    ratios = np.array(gaps[:-1]) / np.maximum(gaps[1:], 1e-300)
+    assert np.all(ratios > 5.0) or gaps[2] <= 1e-9 * np.abs(w0).max()
 
 
 @given(case_dicts(segments=st.integers(1, 3), lengths=st.floats(10.0, 40.0), supports=END_SUPPORT,
@@ -156,6 +165,9 @@ def test_energy_constant_after_the_load_leaves(d):
 
 @given(case_dicts(segments=st.just(2), lengths=st.floats(20.0, 50.0), supports=END_SUPPORT,
                   speed=(0.2, 1.5), max_zeta=0.3))
+@example({"beam": {"E": 210e9, "I": 3.0476190476190475e-05, "mu": 60.0},  # found: coarse default dt
+          "foundation": [{"length": 20.0, "k": 1e5}, {"length": 20.0, "k": 1e5}],
+          "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1e4, "v": 40.824829046386306}})
 @example({"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87},
           "foundation": [{"length": 30.0, "k": 20e6}, {"length": 40.0, "k": 60e6}],
           "supports": {"left": "pinned", "right": "clamped"}, "load": {"P": 1e5, "v": 400.0}})
