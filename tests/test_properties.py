@@ -220,3 +220,53 @@ def test_bad_segments_never_leak_other_exceptions(value):
         assert "foundation[0].length" in str(exc)
     else:
         assert case.length > 0 and math.isfinite(case.length)
+
+
+def fryba(EI, mu, L, P, v, x, t, terms=400):
+    om1 = (np.pi / L) ** 2 * np.sqrt(EI / mu)
+    om, alpha = np.pi * v / L, np.pi * v / L / om1
+    j = np.arange(1, terms + 1)[:, None, None]
+    tt, xx = np.asarray(t)[None, :, None], np.asarray(x)[None, None, :]
+    term = (np.sin(j * om * tt) - alpha / j * np.sin(j**2 * om1 * tt)) / (j**2 * (j**2 - alpha**2))
+    return 2 * P * L**3 / (np.pi**4 * EI) * np.sum(term * np.sin(j * np.pi * xx / L), axis=0)
+
+
+@given(st.floats(6.4e6, 3e8), st.floats(60.0, 3500.0), st.floats(10.0, 60.0), st.floats(0.1, 0.9),
+       st.floats(0.2, 0.8))
+@settings(max_examples=examples(8), deadline=None)
+def test_vanishing_foundation_gives_the_bare_beam(ei, mu, L, split, speed):
+    """k -> 0 on every segment: the multi-segment global modes tend to Fryba's bare beam."""
+    om1 = (np.pi / L) ** 2 * np.sqrt(ei / mu)
+    v = speed * om1 * L / np.pi * 0.97  # below the first resonance speed, off the exact resonance
+    d = {"beam": {"E": 1.0, "I": ei, "mu": mu},
+         "foundation": [{"length": split * L, "k": 1e-6}, {"length": (1 - split) * L, "k": 2e-6}],
+         "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1e4, "v": v}}
+    case = build(d)
+    ms = modes_of(case, 200)
+    x = np.linspace(0, L, 41)
+    t = np.array([0.3, 0.8]) * L / v
+    w = modal.field(ms, case, v, x, t, static=False)
+    ref = fryba(ei, mu, L, 1e4, v, x, t)
+    assert np.max(np.abs(w - ref)) <= 1e-6 * np.abs(ref).max()
+
+
+@given(st.floats(1e6, 50e6), st.floats(0.3, 1.6), st.floats(0.3, 1.0))
+@settings(max_examples=examples(3), deadline=None)
+def test_long_damped_beam_approaches_the_steady_state(k, speed, zeta):
+    """Away from the ends of a long damped two-segment beam of equal k, the steady state."""
+    beam = cases.Beam(E=210e9, I=6110e-8, mu=119.87)
+    vcr = cases.critical_velocity(beam, k)
+    beta = (k / (4 * beam.EI)) ** 0.25
+    L = 60.0 / beta
+    c = 2 * zeta * np.sqrt(k * beam.mu)
+    d = {"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87},
+         "foundation": [{"length": 0.4 * L, "k": k}, {"length": 0.6 * L, "k": k}],
+         "supports": {"left": "pinned", "right": "clamped"}, "load": {"P": 1e5, "v": speed * vcr},
+         "damping": {"c": c}}
+    case = build(d)
+    run = cases.Run(speed * vcr, (0.1 * L,))
+    res = global_modes.solve(case, run, {"points": 1201})
+    xl = case.to_left(0.1 * L)
+    near = np.abs(case.to_left(res.x) - xl) <= 10.0 / beta
+    ref = steady_state.deflection(beam, k, speed * vcr, c, 1e5, case.to_left(res.x[near]) - xl)
+    assert np.max(np.abs(res.w[0, near] - ref)) <= 2e-3 * np.abs(ref).max()
