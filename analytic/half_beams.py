@@ -431,7 +431,8 @@ def field(case: Case, halves, joint: Joint, v: float, x, static: bool = True) ->
         # a point on the junction gets the mean of both halves: between step ends their
         # continuity holds only to the step error, and neither half should win
         cols = np.flatnonzero((x < xj) | at_junction) if h.side == "left" else np.flatnonzero((x > xj) | at_junction)
-        xi = x[cols] - (0.0 if h.side == "left" else xj)
+        # local coordinate, clipped: a point on the junction may sit 1e-15 outside a half
+        xi = np.clip(x[cols] - (0.0 if h.side == "left" else xj), 0.0, h.length)
         phi = h.shapes(xi)  # (N, X)
         w = joint.q[i].T @ phi
         if static:

@@ -45,6 +45,9 @@ class ModeSet:
     def shapes(self, x, derivative: int = 0) -> np.ndarray:
         """Mode shapes (or their x-derivatives) at x from the left end: (N, len(x))."""
         x = np.asarray(x, float)
+        lo, hi = self.segments[0].x0, self.segments[-1].x1
+        tol = 1e-12 * (hi - lo)
+        x = np.where((x < lo) & (x >= lo - tol), lo, np.where((x > hi) & (x <= hi + tol), hi, x))
         out = np.zeros((self.count, x.size))
         for i, seg in enumerate(self.segments):
             last = i == len(self.segments) - 1

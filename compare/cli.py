@@ -63,6 +63,7 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("--points", type=int, help="output points along the beam")
     run.add_argument("--dt", type=float, help="time step, s (half-beams, fem)")
     run.add_argument("--element-size", type=float, help="FE element size h, m")
+    run.add_argument("--element", choices=("hermite", "spline"), help="FE discretisation")
     run.add_argument("--mass", choices=("consistent", "lumped"), help="FE mass matrix")
     run.add_argument("--foundation", choices=("consistent", "nodal"), help="FE foundation model")
     run.add_argument("--load", choices=("consistent", "nodal"), help="FE moving-load vector")
@@ -149,7 +150,7 @@ def _damping_text(d) -> str:
 def _run(args) -> int:
     case = load(args.case)
     overrides = {"modes": args.modes, "points": args.points, "radiation": args.radiation,
-                 "dt": args.dt, "element_size": args.element_size, "mass": args.mass,
+                 "dt": args.dt, "element_size": args.element_size, "element": args.element, "mass": args.mass,
                  "foundation": args.foundation, "load": args.load, "forces": args.forces}
     runs = methods.runs_for(case, args.v, args.positions)
     t0 = time.perf_counter()
