@@ -51,3 +51,14 @@ class MovingLoad:
         mapped = np.where(dofs >= 0, self.to_free[np.clip(dofs, 0, None)], -1)
         ok = (mapped >= 0) & on[:, None]
         return np.where(ok, mapped, self.n_free), np.where(ok, val, 0.0)
+
+
+class LoadSet:
+    """Several moving loads at once: their tables side by side (the integrator adds them)."""
+
+    def __init__(self, loads):
+        self.loads = list(loads)
+
+    def table(self, times):
+        parts = [ld.table(times) for ld in self.loads]
+        return np.concatenate([p[0] for p in parts], axis=1), np.concatenate([p[1] for p in parts], axis=1)

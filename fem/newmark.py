@@ -57,7 +57,7 @@ def integrate(sysm: System, load, dt: float, t_end: float, snapshot_times=(), be
     u, v = np.zeros(n), np.zeros(n)
     F_old = np.zeros(n + 1)  # the last slot is a sink for unused load entries
     F_new = np.zeros(n + 1)
-    F_old[load_idx[0]] = load_val[0]
+    np.add.at(F_old, load_idx[0], load_val[0])  # add.at: several loads may share a DOF
     F_old[n] = 0.0
     # initial acceleration from rest: M a(0) = F(0) (zero on DOFs without inertia)
     acc = _initial_acceleration(M, F_old[:n])
@@ -77,7 +77,7 @@ def integrate(sysm: System, load, dt: float, t_end: float, snapshot_times=(), be
     si = 0
     for step in range(steps):
         t1 = (step + 1) * dt
-        F_new[load_idx[step + 1]] = load_val[step + 1]
+        np.add.at(F_new, load_idx[step + 1], load_val[step + 1])
         F_new[n] = 0.0
         Fn = F_new[:n]
         if alpha == 0.0:  # solve for u_{n+1} directly: one product with M (and C)

@@ -275,3 +275,31 @@ def test_long_damped_beam_approaches_the_steady_state(k, speed, zeta):
     near = np.abs(case.to_left(res.x) - xl) <= 10.0 / beta
     ref = steady_state.deflection(beam, k, speed * vcr, c, 1e5, case.to_left(res.x[near]) - xl)
     assert np.max(np.abs(res.w[0, near] - ref)) <= 2e-3 * np.abs(ref).max()
+
+
+@given(case_dicts(segments=st.integers(1, 3), lengths=st.floats(15.0, 40.0), supports=END_SUPPORT,
+                  speed=(0.2, 1.2), max_zeta=0.5), st.floats(0.1, 0.6))
+@settings(max_examples=examples(4), deadline=None)
+def test_two_loads_superpose(d, offset):
+    """Two loads on the FE (one run) equal the sum of single-load global-mode solutions."""
+    from dataclasses import replace
+
+    from fem.loads import LoadSet
+    case = build(d)
+    v, L = case.load.v, case.length
+    second = replace(case, load=replace(case.load, start=case.from_left(offset * L)))
+    m = meshing.build(case, 0.25)
+    sysm = assembly.system(case, m)
+    both = LoadSet([MovingLoad(case, m, sysm.free, v), MovingLoad(second, m, sysm.free, v)])
+    t = 0.5 * (1 - offset) * L / v
+    dt = L / v / 4000
+    hist = integrate(sysm, both, dt, t, [t])
+    w_fe = np.zeros(m.n_dofs)
+    w_fe[sysm.free] = hist.u[0]
+    w_fe = w_fe[0::2]
+    try:
+        ms = modes_of(case, 400)
+    except CaseError:
+        assume(False)
+    w_modal = (modal.field(ms, case, v, m.x, [t]) + modal.field(ms, second, v, m.x, [t]))[0]
+    assert np.max(np.abs(w_fe - w_modal)) <= 2e-2 * np.abs(w_modal).max()
