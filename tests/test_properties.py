@@ -137,12 +137,14 @@ def test_vanishing_damping_is_continuous_subcritically(d):
     t = [0.6 * case.length / case.load.v]
     w0 = modal.field(ms0, case, case.load.v, x, t)
     gaps = []
-    for c in (1e2, 1e1, 1e0):
+    c0 = 0.2 * case.beam.mu / t[0]  # a t = 0.1: inside the linear regime for any drawn beam
+    for c in (c0, 0.1 * c0, 0.01 * c0):
         damped = build({**d, "damping": {"c": c}})
         ms = modes_of(damped, 100)
         gaps.append(np.abs(modal.field(ms, damped, case.load.v, x, t) - w0).max())
     # the damped response tends to the undamped one linearly in c: a continuous limit
-    # (an absolute threshold was arbitrary: the deep profile found c = 1 sitting on it)
+    # (absolute thresholds and fixed c were arbitrary: the deep profile found cases sitting on
+    # them, or with a t > 1 where the gap saturates)
     ratios = np.array(gaps[:-1]) / np.maximum(gaps[1:], 1e-300)
     assert np.all(ratios > 5.0) or gaps[2] <= 1e-9 * np.abs(w0).max()
 
