@@ -5,6 +5,8 @@ the case file's ``[numerics.<method>]`` table, overridden by the caller.
 """
 from __future__ import annotations
 
+import math
+
 from cases import Case, CaseError, Run, RunResult
 
 from analytic import global_modes, half_beams, homogeneous, infinite, steady_state
@@ -41,6 +43,8 @@ def solve(case: Case, method: str, run: Run, overrides: dict | None = None) -> R
         raise CaseError(f"method: unknown method {method!r} (available: {', '.join(REGISTRY)})") from None
     numerics = dict(case.numerics.get(method, {}))
     numerics.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    if not math.isfinite(run.v):
+        raise CaseError(f"v: must be finite, got {run.v!r}")
     if run.v < 0 or (run.v == 0 and method != steady_state.METHOD):
         raise CaseError(f"v: must be positive for {method} (v = 0, a static solution, only "
                         f"for {steady_state.METHOD}), got {run.v!r}")

@@ -43,11 +43,9 @@ class SplineSpace:
 
 
 def _derivative_matrix(space: SplineSpace, x, derivative):
-    eye = np.eye(space.size)
-    out = np.empty((x.size, space.size))
-    for j in range(space.size):
-        out[:, j] = BSpline(space.knots, eye[j], space.degree).derivative(derivative)(x)
-    return out
+    """(len(x), size): every basis function's derivative at once (identity coefficients)."""
+    spline = BSpline(space.knots, np.eye(space.size), space.degree)
+    return spline.derivative(derivative)(x)
 
 
 def space(case: Case, h: float, degree: int = 3) -> SplineSpace:

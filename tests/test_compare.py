@@ -7,6 +7,7 @@ import pytest
 import cases
 from compare import frequencies, mac, metrics
 from compare.cli import main
+from helpers import two_segment_toml
 
 
 def test_identical_curves_give_zero_and_a_shift_gives_the_shift():
@@ -54,34 +55,14 @@ def test_fe_results_are_resampled_with_their_hermite_cubics():
 
 
 def small_case(tmp_path):
-    text = """
-name = "small"
-title = "a short fast two-segment case"
-[beam]
-E = 210e9
-I = 6110e-8
-mu = 119.87
-[[foundation]]
-length = 40.0
-k = 20e6
-[[foundation]]
-length = 40.0
-k = 40e6
-[supports]
-left = "pinned"
-right = "pinned"
-[load]
-P = 166.8e3
-v = 150.0
-[damping]
-c = 5e3
+    text = two_segment_toml("small", (40.0, 40.0), (20e6, 40e6), 150.0, 5e3, """
 [[runs]]
 v = 150.0
 positions = [-5.0, 3.0]
 [tolerances]
 displacement = 0.01
 analytic = 0.001
-"""
+""")
     p = tmp_path / "small.toml"
     p.write_text(text)
     return p

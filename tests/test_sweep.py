@@ -6,33 +6,15 @@ import pytest
 
 import cases
 from compare import sweep
+from helpers import two_segment_toml
 
-TINY = """
-name = "tiny_sweep"
-[beam]
-E = 210e9
-I = 6110e-8
-mu = 119.87
-[[foundation]]
-length = 40.0
-k = 20e6
-[[foundation]]
-length = 40.0
-k = 40e6
-[supports]
-left = "pinned"
-right = "pinned"
-[load]
-P = 166.8e3
-v = 200.0
-[damping]
-c = 5e3
+TINY = two_segment_toml("tiny_sweep", (40.0, 40.0), (20e6, 40e6), 200.0, 5e3, """
 [sweep]
 v_min = 150.0
 v_max = 450.0
 count = 4
 exclude = 10.0
-"""
+""")
 
 
 @pytest.fixture
