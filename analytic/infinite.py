@@ -66,9 +66,8 @@ def radiation_spectrum(EI, mu, k1, k2, c, v, Omega):
     return B, r
 
 
-def response(EI, mu, k1, k2, c, v, P, x, times, omega_max=None, T=None, eta_T=14.0, margin=40.0):
-    """w(x, t) (len(times), len(x)) for the load crossing x = 0 at t = 0 moving right."""
-    x = np.asarray(x, float)
+def frequency_grid(EI, mu, k1, k2, c, v, times, omega_max=None, T=None, eta_T=14.0, margin=40.0):
+    """The documented choices: (omega_k, eta, d_omega) for the requested times."""
     times = np.atleast_1d(np.asarray(times, float))
     # the radiation starts once the steady-state shapes of both halves reach the junction:
     # start the window where the slowest-decaying of their terms is down by e^-margin
@@ -81,8 +80,15 @@ def response(EI, mu, k1, k2, c, v, P, x, times, omega_max=None, T=None, eta_T=14
         beta_max = _beta(EI, max(k1, k2))
         omega_max = 8.0 * max(v * beta_max * np.sqrt(2), np.sqrt(max(k1, k2) / mu))
     d_omega = 2 * np.pi / T
-    eta = eta_T / T
     omega = (np.arange(int(np.ceil(omega_max / d_omega))) + 0.5) * d_omega
+    return omega, eta_T / T, d_omega
+
+
+def response(EI, mu, k1, k2, c, v, P, x, times, omega_max=None, T=None, eta_T=14.0, margin=40.0):
+    """w(x, t) (len(times), len(x)) for the load crossing x = 0 at t = 0 moving right."""
+    x = np.asarray(x, float)
+    times = np.atleast_1d(np.asarray(times, float))
+    omega, eta, d_omega = frequency_grid(EI, mu, k1, k2, c, v, times, omega_max, T, eta_T, margin)
     B, r = radiation_spectrum(EI, mu, k1, k2, c, v, omega - 1j * eta)
     out = np.empty((times.size, x.size))
     left = x < 0

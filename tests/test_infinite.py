@@ -20,6 +20,24 @@ def test_equal_stiffness_is_the_steady_state():
     assert np.max(np.abs(w - ref)) <= 1e-6 * np.abs(ref).max()
 
 
+@pytest.mark.parametrize("k,v,c", [(854e3, 150.0, 0.0), (854e3, 300.0, 5e3), (20e6, 200.0, 0.0)])
+def test_the_frequency_grid_resolves_the_moving_load_itself(k, v, c):
+    """The method's time window (T, eta), applied to the moving force's own spectrum
+    P / (v D(Omega)), D = EI (Omega/v)^4 - mu Omega^2 + k + i c Omega, gives back the closed-form
+    steady state: aliasing is controlled. (That spectrum decays only as omega^-4, so it is
+    summed 4x further out than the method needs for the radiation, which decays as omega^-8.)"""
+    x = np.linspace(-60, 60, 241)
+    t = np.array([-0.1, 0.0, 0.2])
+    omega, _, _ = infinite.frequency_grid(EI, MU, k, k, c, v, t)
+    omega, eta, d_omega = infinite.frequency_grid(EI, MU, k, k, c, v, t, omega_max=4 * omega[-1])
+    Om = omega - 1j * eta
+    A = P / (v * (EI * (Om / v) ** 4 - MU * Om**2 + k + 1j * c * Om))
+    for ti in t:
+        w = (d_omega / np.pi) * (A[:, None] * np.exp(1j * Om[:, None] * (ti - x[None, :] / v))).sum(axis=0).real
+        ref = steady_state.deflection(BEAM, k, v, c, P, x - v * ti)
+        assert np.max(np.abs(w - ref)) <= 1e-5 * np.abs(ref).max()
+
+
 def test_far_from_the_junction_is_the_local_steady_state():
     v, c = 300.0, 2e4
     t = np.array([-0.5, 0.5])  # load 150 m before / after the junction
@@ -40,6 +58,9 @@ def test_frequency_grid_converged():
     T = 3.0 * (t.max() - (t.min() - 40 / (beta * 188.65)))
     finer = infinite.response(EI, MU, 427e3, 854e3, 0.0, 188.65, P, x, t, T=2 * T)
     assert np.max(np.abs(finer - base)) <= 1e-4 * np.abs(base).max()
+    omega, _, _ = infinite.frequency_grid(EI, MU, 427e3, 854e3, 0.0, 188.65, t)
+    wider = infinite.response(EI, MU, 427e3, 854e3, 0.0, 188.65, P, x, t, omega_max=2 * omega[-1])
+    assert np.max(np.abs(wider - base)) <= 1e-6 * np.abs(base).max()
 
 
 @pytest.mark.parametrize("k1,k2,v,c", [(427e3, 854e3, 188.65, 3e4), (427e3, 854e3, 300.0, 3e4),
