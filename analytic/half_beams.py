@@ -261,12 +261,12 @@ def default_modes(case: Case, v: float) -> int:
 
 def default_time_step(case: Case, v: float, modes: int | None = None) -> float:
     """The smallest of 0.03 / omega_c (omega_c the free-wave frequency at the load's
-    wavenumber), 1 / omega_N (the highest retained half mode: the held forces' steps ring it)
-    and the passage over 2000 steps.
+    wavenumber), 0.5 / omega_N (the highest retained half mode: the held forces' steps ring
+    it) and the passage over 2000 steps.
 
     Measured against global modes on case studies 1 and 2: under 1e-4 of the peak with
-    Richardson. The last two bounds were found by the property tests on light, soft, short
-    beams, where omega_c alone left 3e-3.
+    Richardson. The last two bounds were found by the property tests: on light, soft, short
+    beams omega_c alone left 3e-3, and 1 / omega_N still 1e-3 at 1.4 v_cr on a stiff one.
     """
     kmax = max(s.k for s in case.foundation)
     kappa = load_wavenumber(case, v)
@@ -274,7 +274,7 @@ def default_time_step(case: Case, v: float, modes: int | None = None) -> float:
     longest = max(s.length for s in case.foundation)
     omega_n = (n * np.pi / longest) ** 2 * np.sqrt(case.beam.EI / case.beam.mu)
     return float(min(0.03 / np.sqrt((case.beam.EI * kappa**4 + kmax) / case.beam.mu),
-                     1.0 / omega_n, case.length / v / 2000))
+                     0.5 / omega_n, case.length / v / 2000))
 
 
 @dataclass

@@ -172,6 +172,9 @@ def test_energy_constant_after_the_load_leaves(d):
 
 @given(case_dicts(segments=st.just(2), lengths=st.floats(20.0, 50.0), supports=END_SUPPORT,
                   speed=(0.2, 1.5), max_zeta=0.3))
+@example({"beam": {"E": 210e9, "I": 3.0476190476190475e-05, "mu": 60.0},  # found: dt at 1.4 v_cr, stiff
+          "foundation": [{"length": 41.0, "k": 111343228.0}, {"length": 20.25, "k": 108605694.0}],
+          "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1e4, "v": 1292.653882680368}})
 @example({"beam": {"E": 210e9, "I": 3.0476190476190475e-05, "mu": 60.0},  # found: coarse default dt
           "foundation": [{"length": 20.0, "k": 1e5}, {"length": 20.0, "k": 1e5}],
           "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1e4, "v": 40.824829046386306}})
@@ -179,7 +182,7 @@ def test_energy_constant_after_the_load_leaves(d):
           "foundation": [{"length": 30.0, "k": 20e6}, {"length": 40.0, "k": 60e6}],
           "supports": {"left": "pinned", "right": "clamped"}, "load": {"P": 1e5, "v": 400.0}})
 @settings(max_examples=examples(5), deadline=None, suppress_health_check=[HealthCheck.too_slow])
-def test_methods_agree_on_two_segment_cases(d):
+def test_methods_agree_on_two_segment_cases(d):  # noqa: D401
     """Each converged by its own defaults: global modes, half-beams within 1e-3 of the peak,
     the FE within 2 % (its Newmark period error, see the FE defaults)."""
     case = build(d)
