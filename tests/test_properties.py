@@ -182,7 +182,7 @@ def test_energy_constant_after_the_load_leaves(d):
           "foundation": [{"length": 30.0, "k": 20e6}, {"length": 40.0, "k": 60e6}],
           "supports": {"left": "pinned", "right": "clamped"}, "load": {"P": 1e5, "v": 400.0}})
 @settings(max_examples=examples(5), deadline=None, suppress_health_check=[HealthCheck.too_slow])
-def test_methods_agree_on_two_segment_cases(d):  # noqa: D401
+def test_methods_agree_on_two_segment_cases(d):
     """Each converged by its own defaults: global modes, half-beams within 1e-3 of the peak,
     the FE within 2 % (its Newmark period error, see the FE defaults)."""
     case = build(d)
