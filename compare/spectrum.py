@@ -86,6 +86,24 @@ def two_region(form, h=0.25) -> dict:
             "relative_error_100": float(rel[99]), "worst_relative_error": float(np.abs(rel).max())}
 
 
+def transient() -> list[dict]:
+    """Case study 2's runs by the Hermite and the spline FE against the global modes."""
+    from fem import solve as fem_solve
+
+    from .metrics import resample
+    case = load("case_study_2")
+    rows = []
+    for run in case.runs:
+        ref = global_modes.solve(case, run, {"points": 2001})
+        peak = np.abs(ref.w).max()
+        for element in ("hermite", "spline"):
+            r = fem_solve.solve(case, run, {"element": element})
+            rows.append({"v": run.v, "element": element, "dofs": r.numerics["dofs"], "dt": r.numerics["dt"],
+                         "runtime_s": r.runtime_s,
+                         "max_rel": float(np.abs(resample(r, ref.x) - ref.w).max() / peak)})
+    return rows
+
+
 def study(names, out) -> dict:
     folder = Path(out) / "spectrum"
     entries = []
@@ -104,7 +122,8 @@ def study(names, out) -> dict:
                     e["beam"] = base.name
                     entries.append(e)
     regions = [two_region(f) for f in FORMULATIONS]
-    metrics = {"entries": entries, "two_region": regions, "paper": _paper(entries, beams)}
+    metrics = {"entries": entries, "two_region": regions, "paper": _paper(entries, beams),
+               "transient": transient()}
     figs = _figures(folder, entries, beams)
     write_json(folder / "metrics.json", metrics)
     write_atomic(folder / "report.md", _markdown(metrics, figs, beams))
@@ -200,7 +219,13 @@ def _markdown(m, figs, beams) -> str:
     for r in m["two_region"]:
         L.append(f"| {r['element']} | {r['mass']} | {r['foundation']} | {_pct(r['relative_error_100'])} | "
                  f"{_pct(r['worst_relative_error'])} | {r['swaps']} | {r['lowest_swapped'] or '-'} |")
-    L += ["", "## The paper's numbers", ""]
+    L += ["", "## A transient run with each discretisation (case study 2, default h and dt)", "",
+          "| v (m/s) | element | DOFs | dt (s) | run time (s) | max error / peak vs global modes |",
+          "|---|---|---|---|---|---|"]
+    for r in m["transient"]:
+        L.append(f"| {r['v']:g} | {r['element']} | {r['dofs']} | {r['dt']:.3g} | {r['runtime_s']:.2f} | {r['max_rel']:.2e} |")
+    L += ["", "Both are limited by Newmark's period error at these steps; the spline space does it with "
+          "half the DOFs.", "", "## The paper's numbers", ""]
     for beam, p in m["paper"].items():
         c = p["closest"]
         if c is None:
