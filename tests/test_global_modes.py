@@ -181,6 +181,13 @@ def test_bad_requests_raise_case_error():
         gm.solve(ray, cases.Run(100.0, (0.0,)), {})
 
 
+def test_coincident_modes_are_refused_with_their_numbers():
+    # a free-free uniform beam: the two rigid modes share omega^2 = k / mu exactly
+    case = make_case([(50.0, 1e6), (30.0, 1e6)], supports=("free", "free"))
+    with pytest.raises(cases.CaseError, match=r"global-modes: .*modes 1, 2"):
+        gm.frequencies(case, 5)
+
+
 def test_cli_modes_json(tmp_path):
     out = tmp_path / "m.json"
     assert main(["modes", "case_study_1", "--count", "40", "--shapes", "3", "--samples", "21",
