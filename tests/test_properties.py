@@ -284,6 +284,9 @@ def test_long_damped_beam_approaches_the_steady_state(k, speed, zeta):
 
 @given(case_dicts(segments=st.integers(1, 3), lengths=st.floats(15.0, 40.0), supports=END_SUPPORT,
                   speed=(0.2, 1.2), max_zeta=0.5), st.floats(0.1, 0.6))
+@example({"beam": {"E": 210e9, "I": 3.0476190476190475e-05, "mu": 60.0},  # found: dt too coarse
+          "foundation": [{"length": 38.0, "k": 59456486.0}], "supports": {"left": "pinned", "right": "clamped"},
+          "load": {"P": 1e4, "v": 176.3933617947431}}, 0.5)
 @settings(max_examples=examples(4), deadline=None)
 def test_two_loads_superpose(d, offset):
     """Two loads on the FE (one run) equal the sum of single-load global-mode solutions."""
@@ -297,7 +300,7 @@ def test_two_loads_superpose(d, offset):
     sysm = assembly.system(case, m)
     both = LoadSet([MovingLoad(case, m, sysm.free, v), MovingLoad(second, m, sysm.free, v)])
     t = 0.5 * (1 - offset) * L / v
-    dt = L / v / 4000
+    dt = min(L / v / 4000, fem_solve.default_time_step(case, v, 0.25))  # the FE's own step rule
     hist = integrate(sysm, both, dt, t, [t])
     w_fe = np.zeros(m.n_dofs)
     w_fe[sysm.free] = hist.u[0]
