@@ -16,7 +16,7 @@ def main():
     case = cases.load("case_study_1")
     run = cases.Run(188.65, (-1.0, 7.0, 60.0, 90.0, 150.0))
     t0 = time.perf_counter()
-    res = infinite.solve(case, run, {"points": 2000})
+    infinite.solve(case, run, {"points": 2000})
     print(f"case study 1, 5 positions x 2000 points: {time.perf_counter() - t0:.2f} s   (target < 5 s)")
     for c in (0.0, 3e3, 3e4):
         damped = cases.from_dict({"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87},

@@ -219,10 +219,9 @@ def _sweep(args) -> int:
     if args.workers < 1:
         raise CaseError(f"--workers: must be >= 1, got {args.workers}")
     if args.scheduler:
-        try:
-            import dask.distributed  # noqa: F401  (only checking it is there)
-        except ImportError:
-            raise CaseError("--scheduler: dask is not installed (pip install beamjump[cluster])") from None
+        import importlib.util
+        if importlib.util.find_spec("dask") is None or importlib.util.find_spec("dask.distributed") is None:
+            raise CaseError("--scheduler: dask is not installed (pip install beamjump[cluster])")
     return sweep.main(names, args.out, args.workers, args.scheduler, args.spots)
 
 
