@@ -9,7 +9,6 @@ beam of case study 1 is compared with the global modes the same way.
 """
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import matplotlib
@@ -23,6 +22,7 @@ from cases import Case, CaseError, Segment, load  # noqa: E402
 from fem import assembly, eigen, mesh as meshing, splines  # noqa: E402
 
 from . import frequencies, mac  # noqa: E402
+from .figures import _save  # noqa: E402
 from .io import write_atomic, write_json  # noqa: E402
 
 FORMULATIONS = (("hermite", "consistent", "consistent"), ("hermite", "lumped", "consistent"),
@@ -159,13 +159,6 @@ def _paper(entries, beams) -> dict:
                      "closest_100_500": [_at(best, 100), _at(best, 500)],
                      "largest_hermite_error": worst}
     return out
-
-
-def _save(fig, path):
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    write_atomic(path, buf.getvalue())
 
 
 def _figures(folder, entries, beams):

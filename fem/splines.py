@@ -123,13 +123,11 @@ class SplineLoad:
         x = np.clip(self.start + self.d * self.v * times, self.space.knots[0], self.space.knots[-1])
         B = BSpline.design_matrix(x, self.space.knots, self.space.degree).tocsr()
         p1 = self.space.degree + 1
-        idx = np.full((times.size, p1), self.n_free)
-        val = np.zeros((times.size, p1))
-        for r in range(times.size):  # p + 1 entries a row, in order
-            cols = B.indices[B.indptr[r]:B.indptr[r + 1]]
-            vals = B.data[B.indptr[r]:B.indptr[r + 1]]
-            m = self.to_free[cols]
-            ok = (m >= 0) & on[r]
-            idx[r, :ok.sum()] = m[ok]
-            val[r, :ok.sum()] = self.P * vals[ok]
+        # design_matrix stores exactly p + 1 entries a row: reshape instead of looping over times
+        cols = B.indices.reshape(times.size, p1)
+        vals = B.data.reshape(times.size, p1)
+        mapped = self.to_free[cols]
+        ok = (mapped >= 0) & on[:, None]
+        idx = np.where(ok, mapped, self.n_free)
+        val = np.where(ok, self.P * vals, 0.0)
         return idx, val
