@@ -1,4 +1,6 @@
 """Small builders shared by the tests (no expected values live here)."""
+import numpy as np
+
 import cases
 
 UIC60x2 = {"E": 210e9, "I": 6110e-8, "mu": 119.87}
@@ -42,3 +44,19 @@ v = {v}
 [damping]
 c = {c}
 {extra}"""
+
+
+def fryba(EI, mu, L, P, v, x, t, terms=400):
+    """Fryba's simply supported bare beam under a moving force, undamped:
+    w = w0 sum 1/(j^2 (j^2 - alpha^2)) [sin j w t - alpha/j sin w_j t] sin(j pi x / L),
+    with the resonance limit (sin w t - w t cos w t) / 2 where j = alpha."""
+    om1 = (np.pi / L) ** 2 * np.sqrt(EI / mu)
+    om, alpha = np.pi * v / L, np.pi * v / L / om1
+    j = np.arange(1, terms + 1)[:, None, None]
+    tt, xx = np.asarray(t, float)[None, :, None], np.asarray(x, float)[None, None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        term = (np.sin(j * om * tt) - alpha / j * np.sin(j**2 * om1 * tt)) / (j**2 * (j**2 - alpha**2))
+    res = np.isclose(j**2, alpha**2, rtol=1e-12, atol=0)
+    limit = (np.sin(om1 * tt) - om1 * tt * np.cos(om1 * tt)) / 2
+    term = np.where(res, limit, term)
+    return 2 * P * L**3 / (np.pi**4 * EI) * np.sum(term * np.sin(j * np.pi * xx / L), axis=0)

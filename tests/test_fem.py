@@ -12,7 +12,7 @@ from fem import assembly, eigen, elements, mesh as meshing, static
 from fem import solve as fem_solve
 from fem.loads import MovingLoad
 from fem.newmark import integrate
-from helpers import make_case
+from helpers import fryba, make_case
 
 EI, MU, P = 210e9 * 6110e-8, 119.87, 166.8e3
 
@@ -126,22 +126,13 @@ def test_newmark_second_order_on_the_beam():
     assert np.all(np.abs(orders - 2.0) < 0.1), orders
 
 
-def fryba(L, v, x, t, terms=300):
-    om1 = (np.pi / L) ** 2 * np.sqrt(EI / MU)
-    om, alpha = np.pi * v / L, np.pi * v / L / om1
-    j = np.arange(1, terms + 1)[:, None, None]
-    tt, xx = np.asarray(t)[None, :, None], np.asarray(x)[None, None, :]
-    term = (np.sin(j * om * tt) - alpha / j * np.sin(j**2 * om1 * tt)) / (j**2 * (j**2 - alpha**2))
-    return 2 * P * L**3 / (np.pi**4 * EI) * np.sum(term * np.sin(j * np.pi * xx / L), axis=0)
-
-
 def test_moving_load_on_bare_beam_matches_fryba():
     L, v = 30.0, 50.0
     case = make_case([(L, 0.0)], P=P, v=v)
     run = cases.Run(v, (-7.5, 0.0, 7.5))
     res = fem_solve.solve(case, run, {"element_size": 0.1})
     t = np.array([case.time_at(p) for p in run.positions])
-    ref = fryba(L, v, case.to_left(res.x), t)
+    ref = fryba(EI, MU, L, P, v, case.to_left(res.x), t, terms=300)
     assert np.max(np.abs(res.w - ref)) <= 5e-3 * np.abs(ref).max()
 
 

@@ -6,26 +6,13 @@ from scipy import integrate
 
 import cases
 from analytic import homogeneous, modal, steady_state
-from helpers import make_case
+from helpers import fryba, make_case
 
 P = 166.8e3
 
 
 def fryba_undamped(case, x, t, terms=400):
-    """Fryba: w = w0 sum 1/(j^2 (j^2 - alpha^2)) [sin j w t - alpha/j sin w_j t] sin(j pi x/L)."""
-    L, EI, mu, v = case.length, case.beam.EI, case.beam.mu, case.load.v
-    om1 = (np.pi / L) ** 2 * np.sqrt(EI / mu)
-    om, alpha = np.pi * v / L, np.pi * v / L / om1
-    w0 = 2 * P * L**3 / (np.pi**4 * EI)
-    j = np.arange(1, terms + 1)[:, None, None]
-    tt, xx = t[None, :, None], x[None, None, :]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        term = (np.sin(j * om * tt) - alpha / j * np.sin(j**2 * om1 * tt)) / (j**2 * (j**2 - alpha**2))
-    # resonance j = alpha = 1: the limit (sin w t - w t cos w t) / 2
-    res = np.isclose(j**2, alpha**2, rtol=1e-12, atol=0)
-    limit = (np.sin(om1 * tt) - om1 * tt * np.cos(om1 * tt)) / 2
-    term = np.where(res, limit, term)
-    return w0 * np.sum(term * np.sin(j * np.pi * xx / L), axis=0)
+    return fryba(case.beam.EI, case.beam.mu, case.length, P, case.load.v, x, t, terms)
 
 
 def bare_beam(L, v, damping=None):

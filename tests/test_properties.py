@@ -14,6 +14,7 @@ from fem import assembly, mesh as meshing
 from fem import solve as fem_solve
 from fem.loads import MovingLoad
 from fem.newmark import integrate
+from helpers import fryba
 from strategies import BAD_VALUES, END_SUPPORT, POSITIVE_FIELDS, build, case_dicts, examples
 
 SLOW = settings(max_examples=examples(6), deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -230,15 +231,6 @@ def test_bad_segments_never_leak_other_exceptions(value):
         assert "foundation[0].length" in str(exc)
     else:
         assert case.length > 0 and math.isfinite(case.length)
-
-
-def fryba(EI, mu, L, P, v, x, t, terms=400):
-    om1 = (np.pi / L) ** 2 * np.sqrt(EI / mu)
-    om, alpha = np.pi * v / L, np.pi * v / L / om1
-    j = np.arange(1, terms + 1)[:, None, None]
-    tt, xx = np.asarray(t)[None, :, None], np.asarray(x)[None, None, :]
-    term = (np.sin(j * om * tt) - alpha / j * np.sin(j**2 * om1 * tt)) / (j**2 * (j**2 - alpha**2))
-    return 2 * P * L**3 / (np.pi**4 * EI) * np.sum(term * np.sin(j * np.pi * xx / L), axis=0)
 
 
 @given(st.floats(6.4e6, 3e8), st.floats(60.0, 3500.0), st.floats(10.0, 60.0), st.floats(0.1, 0.9),
