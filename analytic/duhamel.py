@@ -113,6 +113,26 @@ def forced(s, e0, a, omega2, tau):
     return q, dq
 
 
+def ramp(alpha, beta, a, omega2, tau):
+    """Response (q, q') at tau >= 0 to the force alpha + beta tau from rest at tau = 0.
+
+    For q'' + 2 a q' + omega^2 q = alpha + beta tau the particular solution is
+    q_p = (alpha + beta tau) / omega^2 - 2 a beta / omega^4; the homogeneous part must cancel
+    q_p(0) and q_p'(0) = beta / omega^2, so by :func:`free` with C, S of :func:`damped_pair`
+
+        q  = alpha (1 - C - a S) / omega^2
+             + beta (tau / omega^2 - 2 a (1 - C - a S) / omega^4 - S / omega^2),
+        q' = alpha S + beta (1 - C - a S) / omega^2,
+
+    using d/dtau (1 - C - a S) = omega^2 S.
+    """
+    C, S = damped_pair(a, omega2, tau)
+    q1 = (1 - C - a * S) / omega2
+    q = alpha * q1 + beta * (tau / omega2 - 2 * a / omega2**2 * (1 - C - a * S) - S / omega2)
+    dq = alpha * S + beta * q1
+    return q, dq
+
+
 def free(q0, dq0, a, omega2, tau):
     """Free vibration (q, q') at tau >= 0 from the state (q0, dq0) at tau = 0."""
     C, S = damped_pair(a, omega2, tau)

@@ -25,15 +25,15 @@ paper needed 60-digit Maple and stopped at 350 modes).
 """
 from __future__ import annotations
 
-import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from cases import Case, CaseError, RunResult, load_wavenumber
-from cases import numerics as num
+from cases import Case, CaseError, Method, Option, Solution, resolution
+from cases import default_modes as modes_rule
 
 from . import assembly, modal, segments
+from .options import MODES_DOC, POINTS, STATIC_CORRECTION
 
 REL_TOL = 1e-14
 _BC_ROWS = {"pinned": (0, 2), "clamped": (0, 1), "free": (2, 3)}
@@ -267,7 +267,7 @@ def shapes(case: Case, t: np.ndarray) -> modal.ModeSet:
     if bad.any():
         raise CaseError(f"global-modes: shapes of modes {_ranges(np.flatnonzero(bad) + 1)} are not finite")
     for s in segs:
-        s.c /= norm[:, None]
+        s.c[...] = s.c / norm[:, None]  # in place: ms holds these very terms
     return ms
 
 
@@ -296,34 +296,42 @@ def find(case: Case, count: int, with_shapes: bool = True) -> Modes:
 
 
 METHOD = "global-modes"
+# Modes up to this multiple of the load wavenumber. Measured (static correction on, against
+# 6000 modes): case study 1 reaches 5e-6 of the peak at 188.65 m/s and 2e-6 at 377.3 m/s,
+# case study 2 about 1e-5 (benchmarks/).
+MODE_FACTOR = 6.0
 
 
 def default_modes(case: Case, v: float) -> int:
-    """Modes up to 6 times the largest of the static and moving-load wavenumbers.
-
-    Measured (static correction on, against 6000 modes): case study 1 reaches 5e-6 of the
-    peak at 188.65 m/s and 2e-6 at 377.3 m/s, case study 2 about 1e-5 (benchmarks/).
-    """
-    kappa = load_wavenumber(case, v)
-    return int(max(50, np.ceil(6.0 * kappa * case.length / np.pi)))
+    """Modes up to 6 times the largest of the static and moving-load wavenumbers."""
+    return modes_rule(case, v, MODE_FACTOR, case.length)
 
 
-def solve(case: Case, run, numerics: dict | None = None):
-    """Snapshots of w(x) at the run's load positions (the ``run`` contract)."""
-    t0 = time.perf_counter()
-    opts = num.options(numerics, METHOD, {"modes": None, "points": 4001, "static_correction": True})
-    modal.modal_damping(case, np.ones(1), METHOD)  # refuse unsupported damping before computing
-    n = num.positive_int(opts, "modes", METHOD, default=default_modes(case, run.v))
-    points = num.positive_int(opts, "points", METHOD, minimum=2)
-    static = bool(opts["static_correction"])
-    m = find(case, n)
-    ms = m.modes
-    ms.a = modal.modal_damping(case, ms.omega2, METHOD)
-    x = np.linspace(0.0, case.length, points)
-    times = [case.time_at(p, run.v) for p in run.positions]
-    w, change = modal.field(ms, case, run.v, x, times, static=static, estimate=True)
-    return RunResult(method=METHOD, v=run.v, x=case.from_left(x), positions=np.asarray(run.positions),
-                     w=w, runtime_s=time.perf_counter() - t0,
-                     numerics={"modes": n, "points": points, "static_correction": static,
-                               "n_below_kmax": m.n_below_kmax},
-                     convergence=change)
+def damped_modes(case: Case, modes: int) -> tuple[Modes, modal.ModeSet]:
+    """The first ``modes`` global modes with the case's modal damping (eq. 9)."""
+    found = find(case, modes)
+    ms = replace(found.modes, a=modal.modal_damping(case, found.modes.omega2, METHOD))
+    return found, ms
+
+
+class GlobalModes(Method):
+    name = METHOD
+    summary = ("Section 3.1: exact global modes of the multi-segment beam (Wittrick-Williams, double "
+               "precision, any number of modes and segments), closed-form Duhamel, quasi-static correction")
+    style = dict(color="k", lw=1.6, ls="-")
+    options = (Option("modes", "int", None, MODES_DOC.format(factor=MODE_FACTOR), minimum=1), POINTS,
+               STATIC_CORRECTION)
+
+    def _solve(self, case, run, options, times):
+        count = options["modes"] or default_modes(case, run.v)
+        found, ms = damped_modes(case, count)
+        x = np.linspace(0.0, case.length, options["points"])
+        static = options["static_correction"]
+        w, change = modal.field(ms, case, run.v, x, times, static=static, estimate=True)
+        return Solution(x=x, w=w, convergence=change,
+                        numerics={"modes": count, "points": options["points"], "static_correction": static,
+                                  "n_below_kmax": found.n_below_kmax},
+                        warnings=resolution.modes(case, run.v, count, case.length, METHOD))
+
+
+solve = GlobalModes().solve

@@ -17,16 +17,18 @@ so 5000 and more modes stay finite and accurate.
 """
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
-from cases import Case, CaseError, Run, RunResult, load_wavenumber
-from cases import numerics as num
+from cases import Case, CaseError, Method, Option, Solution, resolution
+from cases import default_modes as modes_rule
 
 from . import modal
+from .options import MODES_DOC, POINTS
 
 METHOD = "homogeneous"
+# Modes up to this multiple of the load wavenumber: the homogeneous solution has no
+# quasi-static correction, so its series must converge on its own.
+MODE_FACTOR = 25.0
 _FAMILIES = {("pinned", "pinned"): "pp", ("clamped", "clamped"): "cc",
              ("clamped", "free"): "cf", ("free", "clamped"): "fc"}
 
@@ -95,27 +97,34 @@ def modes(case: Case, n: int, method: str = METHOD) -> modal.ModeSet:
 
 def default_modes(case: Case, v: float) -> int:
     """Modes up to a wavenumber 25 times the largest of the static and moving-load ones."""
-    kappa = load_wavenumber(case, v)
-    return int(max(50, np.ceil(25.0 * kappa * case.length / np.pi)))
+    return modes_rule(case, v, MODE_FACTOR, case.length)
 
 
-def solve(case: Case, run: Run, numerics: dict | None = None) -> RunResult:
-    """Snapshots of w(x) at the run's load positions (the ``run`` contract)."""
-    t0 = time.perf_counter()
-    opts = num.options(numerics, METHOD, {"modes": None, "points": 4001})
-    _family((case.supports.left, case.supports.right))
-    modal.modal_damping(case, np.ones(1), METHOD)
-    if run.v <= 0:
-        raise CaseError(f"{METHOD}: v must be positive, got {run.v!r}")
-    n = num.positive_int(opts, "modes", METHOD, default=default_modes(case, run.v))
-    points = num.positive_int(opts, "points", METHOD, minimum=2)
-    ms = modes(case, n)
-    x = np.linspace(0.0, case.length, points)
-    times = [case.time_at(p, run.v) for p in run.positions]
-    w, change = modal.field(ms, case, run.v, x, times, static=False, estimate=True)
-    return RunResult(method=METHOD, v=run.v, x=case.from_left(x), positions=np.asarray(run.positions),
-                     w=w, runtime_s=time.perf_counter() - t0,
-                     numerics={"modes": n, "points": points}, convergence=change)
+class Homogeneous(Method):
+    name = METHOD
+    summary = ("Section 2: modal solution of the finite beam on a uniform foundation, Duhamel (8) "
+               "in closed form, free vibration after the load leaves")
+    style = dict(color="tab:purple", lw=1.0, ls="--")
+    supports = frozenset(_FAMILIES)
+    instead = "Section 2 has closed forms for pinned-pinned, clamped-clamped and cantilevers; use global-modes"
+    options = (Option("modes", "int", None, MODES_DOC.format(factor=MODE_FACTOR), minimum=1), POINTS)
+
+    def _applicability(self, case, v, options=None):
+        if not case.homogeneous:
+            return (f"{METHOD}: the foundation is not homogeneous "
+                    f"(k = {', '.join(f'{s.k:g}' for s in case.foundation)} N/m^2); use global-modes or half-beams")
+        return None
+
+    def _solve(self, case, run, options, times):
+        count = options["modes"] or default_modes(case, run.v)
+        ms = modes(case, count)
+        x = np.linspace(0.0, case.length, options["points"])
+        w, change = modal.field(ms, case, run.v, x, times, static=False, estimate=True)
+        return Solution(x=x, w=w, numerics={"modes": count, "points": options["points"]}, convergence=change,
+                        warnings=resolution.modes(case, run.v, count, case.length, METHOD))
+
+
+solve = Homogeneous().solve
 
 
 def _family(supports, method=METHOD):

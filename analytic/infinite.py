@@ -26,14 +26,12 @@ eta T = 14 (aliases below 1e-6); omega up to 8 x the largest of v beta and sqrt(
 """
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
-from cases import Beam, Case, CaseError, Run, RunResult, critical_velocity
-from cases import numerics as num
+from cases import Beam, Method, Option, Solution
 
 from . import steady_state
+from .options import POINTS
 
 METHOD = "infinite"
 
@@ -66,35 +64,45 @@ def radiation_spectrum(EI, mu, k1, k2, c, v, Omega):
     return B, r
 
 
-def frequency_grid(EI, mu, k1, k2, c, v, times, omega_max=None, T=None, eta_T=14.0, margin=40.0):
+# The documented window choices (module docstring): aliases damped by e^-ETA_T, the window
+# opening where the slowest steady-state term is down by e^-MARGIN, a period of PERIOD_FACTOR
+# times the span of requested times, frequencies up to OMEGA_FACTOR times the largest of
+# v beta sqrt(2) and sqrt(k / mu).
+ETA_T = 14.0
+MARGIN = 40.0
+PERIOD_FACTOR = 3.0
+OMEGA_FACTOR = 8.0
+
+
+def frequency_grid(beam: Beam, k1, k2, c, v, times, omega_max=None, T=None, eta_T=ETA_T, margin=MARGIN):
     """The documented choices: (omega_k, eta, d_omega) for the requested times."""
     times = np.atleast_1d(np.asarray(times, float))
+    EI, mu = beam.EI, beam.mu
     # the radiation starts once the steady-state shapes of both halves reach the junction:
     # start the window where the slowest-decaying of their terms is down by e^-margin
-    beam = Beam(E=EI, I=1.0, mu=mu)
     rates = [np.abs(steady_state.roots(beam, k, v, c, radiation=(c == 0))[0].real) for k in (k1, k2)]
     decay = min(r[r > 0].min() for r in rates if np.any(r > 0))
     t_first = min(times.min(), 0.0) - margin / (decay * v)
-    T = 3.0 * (max(times.max(), 0.0) - t_first) if T is None else T
+    T = PERIOD_FACTOR * (max(times.max(), 0.0) - t_first) if T is None else T
     if omega_max is None:
         beta_max = _beta(EI, max(k1, k2))
-        omega_max = 8.0 * max(v * beta_max * np.sqrt(2), np.sqrt(max(k1, k2) / mu))
+        omega_max = OMEGA_FACTOR * max(v * beta_max * np.sqrt(2), np.sqrt(max(k1, k2) / mu))
     d_omega = 2 * np.pi / T
     omega = (np.arange(int(np.ceil(omega_max / d_omega))) + 0.5) * d_omega
     return omega, eta_T / T, d_omega
 
 
-def response(EI, mu, k1, k2, c, v, P, x, times, omega_max=None, T=None, eta_T=14.0, margin=40.0):
+def response(beam: Beam, k1, k2, c, v, P, x, times, omega_max=None, T=None, eta_T=ETA_T, margin=MARGIN):
     """w(x, t) (len(times), len(x)) for the load crossing x = 0 at t = 0 moving right."""
     x = np.asarray(x, float)
     times = np.atleast_1d(np.asarray(times, float))
-    omega, eta, d_omega = frequency_grid(EI, mu, k1, k2, c, v, times, omega_max, T, eta_T, margin)
-    B, r = radiation_spectrum(EI, mu, k1, k2, c, v, omega - 1j * eta)
+    omega, eta, d_omega = frequency_grid(beam, k1, k2, c, v, times, omega_max, T, eta_T, margin)
+    B, r = radiation_spectrum(beam.EI, beam.mu, k1, k2, c, v, omega - 1j * eta)
     out = np.empty((times.size, x.size))
     left = x < 0
     for i, t in enumerate(times):
         out[i] = _radiation(B, r, omega - 1j * eta, t, x, left) * d_omega / np.pi
-        out[i] += _steady(EI, mu, k1, k2, c, v, 1.0, x, t)
+        out[i] += _steady(beam, k1, k2, c, v, x, t)
     return P * out
 
 
@@ -113,13 +121,13 @@ def _radiation(B, r, Omega, t, x, left):
     return R
 
 
-def _steady(EI, mu, k1, k2, c, v, P, x, t):
-    beam = Beam(E=EI, I=1.0, mu=mu)
+def _steady(beam: Beam, k1, k2, c, v, x, t):
+    """The particular parts per unit load: each half's own steady state."""
     out = np.empty(x.size)
     left = x < 0
     xi = x - v * t
-    out[left] = steady_state.deflection(beam, k1, v, c, P, xi[left])
-    out[~left] = steady_state.deflection(beam, k2, v, c, P, xi[~left])
+    out[left] = steady_state.deflection(beam, k1, v, c, 1.0, xi[left])
+    out[~left] = steady_state.deflection(beam, k2, v, c, 1.0, xi[~left])
     return out
 
 
@@ -127,35 +135,44 @@ def _beta(EI, k):
     return (k / (4 * EI)) ** 0.25
 
 
-def solve(case: Case, run: Run, numerics: dict | None = None) -> RunResult:
-    """The run contract: the case's two stiffnesses on an infinite beam; lengths set only x."""
-    t0 = time.perf_counter()
-    if len(case.foundation) != 2:
-        raise CaseError(f"{METHOD}: needs exactly two segments (one stiffness change), the case has "
-                        f"{len(case.foundation)}")
-    opts = num.options(numerics, METHOD, {"points": 4001, "omega_max": None, "window": None})
-    points = num.positive_int(opts, "points", METHOD, minimum=2)
-    d = case.damping
-    if d.kind not in ("none", "viscous"):
-        raise CaseError(f"{METHOD}: damping kind {d.kind!r} cannot be represented (none or uniform c)")
-    k1, k2 = case.foundation[0].k, case.foundation[1].k
-    if min(k1, k2) <= 0:
-        raise CaseError(f"{METHOD}: both stiffnesses must be positive, got {k1:g} and {k2:g}")
-    vcr = min(critical_velocity(case.beam, k) for k in (k1, k2))
-    if d.c == 0.0 and run.v >= vcr:
-        raise CaseError(f"{METHOD}: without damping the infinite beam has no steady state at v = {run.v:g} "
-                        f">= v_cr = {vcr:g} m/s; add damping c")
-    if run.v <= 0:
-        raise CaseError(f"{METHOD}: v must be positive, got {run.v!r}")
-    dirn = case.load.direction
-    x = np.linspace(case.from_left(0.0), case.from_left(case.length), points)
-    times = np.array([p / run.v * dirn for p in run.positions])
-    EI, mu = case.beam.EI, case.beam.mu
-    omega_max = opts["omega_max"]
-    window = opts["window"]
-    if dirn > 0:
-        w = response(EI, mu, k1, k2, d.c, run.v, case.load.P, x, times, omega_max, window)
-    else:  # the mirror image: x -> -x swaps the stiffnesses
-        w = response(EI, mu, k2, k1, d.c, run.v, case.load.P, -x, times, omega_max, window)
-    return RunResult(method=METHOD, v=run.v, x=x, positions=np.asarray(run.positions), w=w,
-                     runtime_s=time.perf_counter() - t0, numerics={"points": points})
+class InfiniteBeam(Method):
+    name = METHOD
+    summary = ("infinite beam with the case's stiffness change, frequency domain with an exponential "
+               "window, particular parts as closed-form steady states")
+    style = dict(color="tab:green", lw=1.0, ls="-.")
+    judged = False  # a beam without supports: a reference, not the same problem
+    segments = (2, 2)
+    damping = frozenset({"none", "viscous"})
+    options = (POINTS,
+               Option("omega_max", "float", None, "highest frequency summed, rad/s (default: 8 x max(v beta "
+                      "sqrt 2, sqrt(k/mu)))", positive=True),
+               Option("window", "float", None, "period T of the frequency grid, s (default: 3 x the span "
+                      "of requested times)", positive=True))
+
+    def _applicability(self, case, v, options=None):
+        ks = [s.k for s in case.foundation]
+        if min(ks) <= 0:
+            return f"{METHOD}: both stiffnesses must be positive, got {ks[0]:g} and {ks[1]:g}"
+        if v is not None and case.damping.c == 0.0:
+            for k in ks:
+                why = steady_state.steady_state_exists(case.beam, k, v, 0.0)
+                if why:
+                    return (f"{METHOD}: without damping the infinite beam has no steady state at "
+                            f"v = {v:g} m/s ({why}); add damping c")
+        return None
+
+    def _solve(self, case, run, options, times):
+        k1, k2 = case.foundation[0].k, case.foundation[1].k
+        dirn = case.load.direction
+        x = np.linspace(case.from_left(0.0), case.from_left(case.length), options["points"])
+        times = np.array([p / run.v * dirn for p in run.positions])  # the load crosses x = 0 at t = 0
+        args = (case.damping.c, run.v, case.load.P)
+        grid = (options["omega_max"], options["window"])
+        if dirn > 0:
+            w = response(case.beam, k1, k2, *args, x, times, *grid)
+        else:  # the mirror image: x -> -x swaps the stiffnesses
+            w = response(case.beam, k2, k1, *args, -x, times, *grid)
+        return Solution(x=x, w=w, x_relative=True, numerics={"points": options["points"]})
+
+
+solve = InfiniteBeam().solve

@@ -18,7 +18,7 @@ from cases import Case, CaseError
 from . import duhamel, statics
 
 
-@dataclass
+@dataclass(frozen=True)
 class SegmentTerms:
     x0: float  # left end of the segment, from the beam's left end
     x1: float
@@ -27,7 +27,7 @@ class SegmentTerms:
     anchor: np.ndarray  # (N, m) local coordinate where the term has modulus |c|
 
 
-@dataclass
+@dataclass(frozen=True)
 class ModeSet:
     omega2: np.ndarray  # (N,)
     a: np.ndarray  # (N,) modal damping, 1/s

@@ -22,12 +22,11 @@ limit c -> 0+) is asked for explicitly.
 """
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
-from cases import Beam, Case, CaseError, Run, RunResult, critical_velocity
-from cases import numerics as num
+from cases import Beam, Case, CaseError, Method, Option, Solution, critical_velocity
+
+from .options import POINTS
 
 METHOD = "steady-state"
 
@@ -116,25 +115,44 @@ def _derivatives(beam, k, v, c, P, x, r, ahead):
     return float(sign * (r[side] * e).sum().real), float(sign * (r[side] ** 2 * e).sum().real)
 
 
-def solve(case: Case, run: Run, numerics: dict | None = None) -> RunResult:
-    """Steady-state shape on the stiffness under the load, at each snapshot position."""
-    t0 = time.perf_counter()
-    opts = num.options(numerics, METHOD, {"points": 4001, "radiation": False})
-    points = num.positive_int(opts, "points", METHOD, minimum=2)
-    radiation = bool(opts["radiation"])
-    d = case.damping
-    if d.kind not in ("none", "viscous"):
-        raise CaseError(f"{METHOD}: damping kind {d.kind!r} cannot be represented "
-                        "(the infinite beam takes none or uniform viscous c)")
-    if run.v < 0:
-        raise CaseError(f"{METHOD}: v must be >= 0 (0 = static), got {run.v!r}")
-    x = np.linspace(0.0, case.length, points)
-    rows = []
-    for p in run.positions:
-        xl = case.to_left(p)
-        k = case.foundation[case.segment_at(xl)].k
-        rows.append(deflection(case.beam, k, run.v, d.c, case.load.P,
-                               (x - xl) * case.load.direction, radiation))
-    return RunResult(method=METHOD, v=run.v, x=case.from_left(x), positions=np.asarray(run.positions),
-                     w=np.array(rows), runtime_s=time.perf_counter() - t0,
-                     numerics={"points": points, "radiation": radiation})
+def steady_state_exists(beam: Beam, k: float, v: float, c: float, radiation: bool = False) -> str | None:
+    """None where the steady state exists, else why not (the messages of :func:`roots`)."""
+    try:
+        roots(beam, k, v, c, radiation)
+    except CaseError as exc:
+        return str(exc)
+    return None
+
+
+class SteadyState(Method):
+    name = METHOD
+    summary = ("infinite homogeneous beam in the moving frame, closed form by residues; the stiffness "
+               "under the load")
+    style = dict(color="0.6", lw=0.8, ls="-")
+    judged = False  # a beam without supports: a reference, not the same problem
+    static = True
+    damping = frozenset({"none", "viscous"})
+    options = (POINTS, Option("radiation", "bool", False, "undamped radiation limit (c -> 0+) above v_cr"))
+
+    def _applicability(self, case, v, options=None):
+        if v is None:
+            return None
+        radiation = bool((options or {}).get("radiation"))
+        for s in sorted({s.k for s in case.foundation}):
+            why = steady_state_exists(case.beam, s, v, case.damping.c, radiation)
+            if why:
+                return why
+        return None
+
+    def _solve(self, case, run, options, times):
+        x = np.linspace(0.0, case.length, options["points"])
+        rows = []
+        for p in run.positions:
+            xl = case.to_left(p)
+            k = case.foundation[case.segment_at(xl)].k
+            rows.append(deflection(case.beam, k, run.v, case.damping.c, case.load.P,
+                                   (x - xl) * case.load.direction, options["radiation"]))
+        return Solution(x=x, w=np.array(rows), numerics=dict(options))
+
+
+solve = SteadyState().solve

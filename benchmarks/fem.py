@@ -11,7 +11,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a check
 
 import cases  # noqa: E402
 from fem import solve as fem_solve  # noqa: E402
-from fem.loads import MovingLoad  # noqa: E402
 from fem.newmark import integrate  # noqa: E402
 
 
@@ -21,8 +20,9 @@ def main():
     h = 0.25
     for label, dt in (("dt = h / v", h / v), ("default dt", None)):
         t0 = time.perf_counter()
-        opts, h_used, dt_used, mesh, sysm = fem_solve.prepare(case, v, {"element_size": h, "dt": dt})
-        load = MovingLoad(case, mesh, sysm.free, v)
+        s = fem_solve.setup(case, v, {"element_size": h, "dt": dt})
+        h_used, dt_used, sysm = s.h, s.dt, s.system
+        load = s.moving_load(case, v)
         t1 = time.perf_counter()
         hist = integrate(sysm, load, dt_used, case.length / v, [0.5 * case.length / v])
         t2 = time.perf_counter()

@@ -1,9 +1,13 @@
-"""beamjump's problem vocabulary, case files and the result contract."""
+"""beamjump's problem vocabulary, case files, the method interface and the result contract."""
+from . import resolution
 from .load import bundled_names, from_dict, load
-from .model import (SUPPORTS, Beam, Case, CaseError, Damping, Load, Run, Segment, Supports,
-                    critical_velocity, load_wavenumber, winkler_beta)
-from .result import RunResult
+from .method import Method, NotApplicable, Option, ResolutionWarning, Solution
+from .model import (CONSTRAINED, SUPPORTS, Beam, Case, CaseError, Damping, Load, Run, Segment, Supports,
+                    critical_velocity, default_modes, default_step_bound, free_dofs, free_wave_frequency,
+                    load_wavenumber, winkler_beta)
+from .result import RunResult, plain
 
-__all__ = ["SUPPORTS", "Beam", "Case", "CaseError", "Damping", "Load", "Run", "RunResult",
-           "Segment", "Supports", "bundled_names", "critical_velocity", "from_dict", "load", "load_wavenumber",
-           "winkler_beta"]
+__all__ = ["CONSTRAINED", "SUPPORTS", "Beam", "Case", "CaseError", "Damping", "Load", "Method", "NotApplicable",
+           "Option", "ResolutionWarning", "Run", "RunResult", "Segment", "Solution", "Supports", "bundled_names",
+           "critical_velocity", "default_modes", "default_step_bound", "free_dofs", "free_wave_frequency",
+           "from_dict", "load", "load_wavenumber", "plain", "resolution", "winkler_beta"]

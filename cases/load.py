@@ -17,7 +17,8 @@ from .model import SUPPORTS, Beam, Case, CaseError, Damping, Load, Run, Segment,
 _TOP_KEYS = {"name", "title", "beam", "foundation", "supports", "load", "damping", "runs", "numerics",
              "tolerances", "report", "sweep", "spectrum"}
 TOLERANCES = {"displacement", "analytic", "frequency"}
-_REQUIRED = ("beam", "foundation", "supports", "load")
+_REQUIRED = ("beam", "foundation", "supports")  # [load] only where a load is needed
+DEFAULT_SWEEP_EXCLUDE = 20.0  # m next to each support left out of a sweep's maxima
 
 
 def bundled_names() -> list[str]:
@@ -58,86 +59,107 @@ def from_dict(data: dict, default_name: str = "case") -> Case:
     for section in _REQUIRED:
         if section not in data:
             raise CaseError(f"{section}: missing section")
-    name = _string(data, "name", "", default=default_name)
-    title = _string(data, "title", "", default="")
-
-    b = _table(data["beam"], "beam")
-    _keys(b, {"E", "I", "mu"}, "beam")
-    beam = Beam(E=_number(b, "E", "beam"), I=_number(b, "I", "beam"), mu=_number(b, "mu", "beam"))
-
-    segs = data["foundation"]
-    if not isinstance(segs, list) or not segs:
-        raise CaseError(f"foundation: must be a non-empty list of [[foundation]] tables, got {segs!r}")
-    foundation = []
-    for i, s in enumerate(segs):
-        where = f"foundation[{i}]"
-        _table(s, where)
-        _keys(s, {"length", "k"}, where)
-        foundation.append(Segment(length=_number(s, "length", where),
-                                  k=_number(s, "k", where, minimum=0.0)))
-
-    sp = _table(data["supports"], "supports")
-    _keys(sp, {"left", "right"}, "supports")
-    supports = Supports(left=_support(sp, "left"), right=_support(sp, "right"))
-
-    ld = _table(data["load"], "load")
-    _keys(ld, {"P", "v", "start", "direction"}, "load")
-    direction = _string(ld, "direction", "load", default="right")
-    if direction not in ("right", "left"):
-        raise CaseError(f"load.direction: must be 'right' or 'left', got {direction!r}")
-    start = _number(ld, "start", "load", minimum=-math.inf) if "start" in ld else None
-    load_ = Load(P=_number(ld, "P", "load", minimum=-math.inf), v=_number(ld, "v", "load"),
-                 start=start, direction=1 if direction == "right" else -1)
-
-    damping = _damping(data.get("damping", {}))
     runs = tuple(_run(r, i) for i, r in enumerate(_list(data.get("runs", []), "runs")))
-    numerics = _numerics(data.get("numerics", {}))
-    tol = _table(data.get("tolerances", {}), "tolerances")
-    _keys(tol, TOLERANCES, "tolerances")
-    tolerances = {k: _number(tol, k, "tolerances") for k in tol}
-    sweep = None
-    if "sweep" in data:
-        sw = _table(data["sweep"], "sweep")
-        _keys(sw, {"v_min", "v_max", "count", "exclude"}, "sweep")
-        v_min, v_max = _number(sw, "v_min", "sweep"), _number(sw, "v_max", "sweep")
-        if v_max <= v_min:
-            raise CaseError(f"sweep.v_max: must exceed v_min = {v_min}, got {v_max}")
-        count = sw.get("count")
-        if isinstance(count, bool) or not isinstance(count, int) or count < 2:
-            raise CaseError(f"sweep.count: must be an integer >= 2, got {count!r}")
-        exclude = _number(sw, "exclude", "sweep", minimum=0.0) if "exclude" in sw else 20.0
-        sweep = {"v_min": v_min, "v_max": v_max, "count": count, "exclude": exclude}
-    spectrum = None
-    if "spectrum" in data:
-        spc = _table(data["spectrum"], "spectrum")
-        _keys(spc, {"k", "element_sizes"}, "spectrum")
-        spectrum = {}
-        for key in ("k", "element_sizes"):
-            vals = _list(spc.get(key), f"spectrum.{key}", required=True)
-            if not vals:
-                raise CaseError(f"spectrum.{key}: must not be empty")
-            spectrum[key] = [_finite(v, f"spectrum.{key}[{i}]") for i, v in enumerate(vals)]
-            bad = [v for v in spectrum[key] if v <= 0]
-            if bad:
-                raise CaseError(f"spectrum.{key}: values must be positive, got {bad[0]!r}")
-    rep = _table(data.get("report", {}), "report")
-    _keys(rep, {"length_study"}, "report")
-    extra = {} if sweep is None else {"sweep": sweep}
-    if spectrum is not None:
-        extra["spectrum"] = spectrum
-    if "length_study" in rep:
-        if not isinstance(rep["length_study"], bool):
-            raise CaseError(f"report.length_study: must be true or false, got {rep['length_study']!r}")
-        extra["length_study"] = rep["length_study"]
-
-    case = Case(name=name, title=title, beam=beam, foundation=tuple(foundation), supports=supports,
-                load=load_, damping=damping, runs=runs, numerics=numerics, tolerances=tolerances,
-                extra=extra)
+    if runs and "load" not in data:
+        raise CaseError("load: missing section (the [[runs]] need a load)")
+    case = Case(name=_string(data, "name", "", default=default_name),
+                title=_string(data, "title", "", default=""),
+                beam=_beam(data["beam"]), foundation=_foundation(data["foundation"]),
+                supports=_supports(data["supports"]),
+                load=_load(data["load"]) if "load" in data else None,
+                damping=_damping(data.get("damping", {})), runs=runs,
+                numerics=_numerics(data.get("numerics", {})),
+                tolerances=_tolerances(data.get("tolerances", {})), extra=_extra(data))
     _check_positions(case)
     return case
 
 
 # -- sections -----------------------------------------------------------------
+def _beam(b) -> Beam:
+    _table(b, "beam")
+    _keys(b, {"E", "I", "mu"}, "beam")
+    return Beam(E=_number(b, "E", "beam"), I=_number(b, "I", "beam"), mu=_number(b, "mu", "beam"))
+
+
+def _foundation(segs) -> tuple[Segment, ...]:
+    if not isinstance(segs, list) or not segs:
+        raise CaseError(f"foundation: must be a non-empty list of [[foundation]] tables, got {segs!r}")
+    out = []
+    for i, s in enumerate(segs):
+        where = f"foundation[{i}]"
+        _table(s, where)
+        _keys(s, {"length", "k"}, where)
+        out.append(Segment(length=_number(s, "length", where), k=_number(s, "k", where, minimum=0.0)))
+    return tuple(out)
+
+
+def _supports(sp) -> Supports:
+    _table(sp, "supports")
+    _keys(sp, {"left", "right"}, "supports")
+    return Supports(left=_support(sp, "left"), right=_support(sp, "right"))
+
+
+def _load(ld) -> Load:
+    _table(ld, "load")
+    _keys(ld, {"P", "v", "start", "direction"}, "load")
+    direction = _string(ld, "direction", "load", default="right")
+    if direction not in ("right", "left"):
+        raise CaseError(f"load.direction: must be 'right' or 'left', got {direction!r}")
+    start = _number(ld, "start", "load", minimum=-math.inf) if "start" in ld else None
+    return Load(P=_number(ld, "P", "load", minimum=-math.inf), v=_number(ld, "v", "load"),
+                start=start, direction=1 if direction == "right" else -1)
+
+
+def _tolerances(tol) -> dict:
+    _table(tol, "tolerances")
+    _keys(tol, TOLERANCES, "tolerances")
+    return {k: _number(tol, k, "tolerances") for k in tol}
+
+
+def _sweep(sw) -> dict:
+    _table(sw, "sweep")
+    _keys(sw, {"v_min", "v_max", "count", "exclude"}, "sweep")
+    v_min, v_max = _number(sw, "v_min", "sweep"), _number(sw, "v_max", "sweep")
+    if v_max <= v_min:
+        raise CaseError(f"sweep.v_max: must exceed v_min = {v_min}, got {v_max}")
+    count = sw.get("count")
+    if isinstance(count, bool) or not isinstance(count, int) or count < 2:
+        raise CaseError(f"sweep.count: must be an integer >= 2, got {count!r}")
+    exclude = _number(sw, "exclude", "sweep", minimum=0.0) if "exclude" in sw else DEFAULT_SWEEP_EXCLUDE
+    return {"v_min": v_min, "v_max": v_max, "count": count, "exclude": exclude}
+
+
+def _spectrum(spc) -> dict:
+    _table(spc, "spectrum")
+    _keys(spc, {"k", "element_sizes"}, "spectrum")
+    out = {}
+    for key in ("k", "element_sizes"):
+        vals = _list(spc.get(key), f"spectrum.{key}", required=True)
+        if not vals:
+            raise CaseError(f"spectrum.{key}: must not be empty")
+        out[key] = [_finite(v, f"spectrum.{key}[{i}]") for i, v in enumerate(vals)]
+        bad = [v for v in out[key] if v <= 0]
+        if bad:
+            raise CaseError(f"spectrum.{key}: values must be positive, got {bad[0]!r}")
+    return out
+
+
+def _extra(data) -> dict:
+    """The optional [sweep], [spectrum] and [report] sections."""
+    extra = {}
+    if "sweep" in data:
+        extra["sweep"] = _sweep(data["sweep"])
+    if "spectrum" in data:
+        extra["spectrum"] = _spectrum(data["spectrum"])
+    rep = _table(data.get("report", {}), "report")
+    _keys(rep, {"length_study"}, "report")
+    if "length_study" in rep:
+        if not isinstance(rep["length_study"], bool):
+            raise CaseError(f"report.length_study: must be true or false, got {rep['length_study']!r}")
+        extra["length_study"] = rep["length_study"]
+    return extra
+
+
 def _damping(d) -> Damping:
     _table(d, "damping")
     _keys(d, {"c", "log_decrement", "alpha", "beta"}, "damping")
@@ -186,7 +208,7 @@ def _check_positions(case: Case) -> None:
     L = case.length
     lo, hi = case.from_left(0.0), case.from_left(L)
     tol = 1e-9 * L
-    if case.load.start is not None and not (lo - tol <= case.load.start <= hi + tol):
+    if case.load is not None and case.load.start is not None and not (lo - tol <= case.load.start <= hi + tol):
         raise CaseError(f"load.start: {case.load.start} m lies outside the beam [{lo}, {hi}] m")
     for i, run in enumerate(case.runs):
         for j, p in enumerate(run.positions):

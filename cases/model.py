@@ -19,7 +19,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 SUPPORTS = ("pinned", "clamped", "free")
+# What each support fixes at its end, as indices into that end's (w, w') pair.
+CONSTRAINED = {"pinned": (0,), "clamped": (0, 1), "free": ()}
 
 
 class CaseError(ValueError):
@@ -94,7 +98,7 @@ class Case:
     beam: Beam
     foundation: tuple[Segment, ...]
     supports: Supports
-    load: Load
+    load: Load | None = None  # None: no load (modes, spectra, info need none)
     damping: Damping = field(default_factory=Damping)
     runs: tuple[Run, ...] = ()
     numerics: dict = field(default_factory=dict, compare=False, hash=False)
@@ -140,12 +144,24 @@ class Case:
 
     def segment_at(self, x_left: float) -> int:
         """Index of the segment containing x (from the left end); a boundary goes right."""
-        for i, right in enumerate(self.edges[1:]):
-            if x_left < right:
-                return i
-        return len(self.foundation) - 1
+        return int(self.segments_at(x_left))
+
+    def segments_at(self, x_left):
+        """Vectorised :meth:`segment_at`: the segment index of every x (from the left end)."""
+        x = np.asarray(x_left, float)
+        return np.clip(np.searchsorted(self.edges, x, side="right") - 1, 0, len(self.foundation) - 1)
+
+    @property
+    def stiffnesses(self) -> np.ndarray:
+        """k of every segment, N/m^2."""
+        return np.array([s.k for s in self.foundation])
 
     # -- load path ----------------------------------------------------------
+    def require_load(self, what: str) -> Load:
+        if self.load is None:
+            raise CaseError(f"load: missing section ({what} needs a [load])")
+        return self.load
+
     @property
     def load_start(self) -> float:
         """Where the load enters, from the left end."""
@@ -160,7 +176,7 @@ class Case:
 
     def time_at(self, position: float, v: float | None = None) -> float:
         """Time at which the load stands at ``position`` (relative to the first change)."""
-        v = self.load.v if v is None else v
+        v = self.require_load("a load position").v if v is None else v
         travelled = (self.to_left(position) - self.load_start) * self.load.direction
         if travelled < -1e-12 * self.length:
             raise CaseError(
@@ -176,6 +192,18 @@ class Case:
     def with_load(self, **changes) -> "Case":
         from dataclasses import replace
         return replace(self, load=replace(self.load, **changes))
+
+
+def free_dofs(n_dofs: int, supports, right=None) -> np.ndarray:
+    """The unconstrained DOFs of a discretisation whose left end's (w, w') are DOFs 0 and 1.
+
+    ``right`` gives the right end's (w, w') DOF indices (default: n - 2, n - 1, as nodal
+    (w, w') pairs have them; a spline space has w on its last control point: (n - 1, n - 2)).
+    """
+    left_dofs, right_dofs = (0, 1), (n_dofs - 2, n_dofs - 1) if right is None else right
+    fixed = {left_dofs[d] for d in CONSTRAINED[supports[0]]}
+    fixed |= {right_dofs[d] for d in CONSTRAINED[supports[1]]}
+    return np.array([i for i in range(n_dofs) if i not in fixed], int)
 
 
 def critical_velocity(beam: Beam, k: float) -> float:
@@ -194,3 +222,29 @@ def load_wavenumber(case: "Case", v: float) -> float:
     Methods size their modes, meshes and steps from it."""
     kmax = max(s.k for s in case.foundation)
     return max(math.sqrt(2.0) * winkler_beta(case.beam, kmax), v * math.sqrt(case.beam.mu / case.beam.EI))
+
+
+# Fewest modes any default rule gives (short or static problems still get a full basis).
+MIN_DEFAULT_MODES = 50
+# Fraction of a free-wave period per step in the time-stepping methods' default dt (the
+# FE's Newmark period error and the half-beams' held junction forces both scale with it).
+STEP_PERIOD_FRACTION = 0.03
+
+
+def default_modes(case: "Case", v: float, factor: float, length: float) -> int:
+    """Modes up to ``factor`` times the load wavenumber on a beam (or half) of ``length``:
+    mode j has a wavenumber of about j pi / length."""
+    kappa = load_wavenumber(case, v)
+    return int(max(MIN_DEFAULT_MODES, math.ceil(factor * kappa * length / math.pi)))
+
+
+def free_wave_frequency(case: "Case", v: float) -> float:
+    """omega_c (rad/s) of a free bending wave at the load wavenumber on the stiffest segment."""
+    kappa = load_wavenumber(case, v)
+    kmax = max(s.k for s in case.foundation)
+    return math.sqrt((case.beam.EI * kappa**4 + kmax) / case.beam.mu)
+
+
+def default_step_bound(case: "Case", v: float) -> float:
+    """STEP_PERIOD_FRACTION / omega_c: the accuracy bound every stepping method's dt obeys."""
+    return STEP_PERIOD_FRACTION / free_wave_frequency(case, v)

@@ -1,7 +1,8 @@
 """The result every method returns (the ``run`` contract).
 
-A method is a callable ``method(case, run, numerics) -> RunResult``. Metrics,
-figures and reports only read these fields, never ask which method made them.
+Every method is a :class:`cases.method.Method`; its ``solve(case, run, options)`` returns a
+:class:`RunResult`. Metrics, figures and reports only read these fields, never ask which
+method made them.
 """
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
-@dataclass
+@dataclass(frozen=True)
 class RunResult:
     """Deflection snapshots of the whole beam, one per load position.
 
@@ -19,6 +20,7 @@ class RunResult:
     w : (m, n) deflection, m, positive downward.
     numerics : what the method actually used (modes, h, dt, ...), for the report.
     convergence : the method's own estimate of its error, as a fraction of the peak |w|.
+    warnings : settings that ran but cannot resolve the problem (see :mod:`cases.resolution`).
     """
 
     method: str
@@ -30,6 +32,7 @@ class RunResult:
     numerics: dict = field(default_factory=dict)
     convergence: float | None = None
     extra: dict = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
 
     @property
     def snapshots(self) -> list[dict]:
@@ -40,18 +43,15 @@ class RunResult:
             "method": self.method,
             "v": float(self.v),
             "x": np.asarray(self.x, float).tolist(),
-            "snapshots": [{"position": float(p), "w": np.asarray(row, float).tolist()}
+            "snapshots": [{"position": float(p), "v": float(self.v), "w": np.asarray(row, float).tolist()}
                           for p, row in zip(self.positions, self.w)],
             "runtime_s": float(self.runtime_s),
-            "numerics": _plain(self.numerics),
+            "numerics": plain(self.numerics),
             "convergence": self.convergence,
+            "warnings": list(self.warnings),
         }
 
 
-def _plain(d):
-    out = {}
-    for k, v in d.items():
-        if isinstance(v, np.generic):
-            v = v.item()
-        out[k] = v
-    return out
+def plain(d: dict) -> dict:
+    """numpy scalars -> Python numbers, so the dict goes straight into JSON."""
+    return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in d.items()}

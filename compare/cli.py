@@ -6,16 +6,20 @@ Negative values work as typed: ``--positions -1,7,60``.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
+import warnings
 
-from cases import CaseError, bundled_names, load
+from cases import CaseError, ResolutionWarning, bundled_names, load
 
 from . import methods
+from .interrupt import Interrupted, interruptible
 from .io import write_json
 
-# options whose value may start with '-' (load positions, velocities)
-_VALUE_OPTIONS = {"--positions", "--v"}
+# options whose value may start with '-' (load positions, velocities, numeric settings)
+_VALUE_OPTIONS = {"--positions", "--v"} | {opt.flag for m in methods.REGISTRY.values() for opt in m.options
+                                          if opt.kind in ("int", "float")}
 
 
 def _glue_negative_values(argv: list[str]) -> list[str]:
@@ -44,6 +48,17 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"beamjump: error: {message}\n")
 
 
+def _option_flags() -> dict:
+    """Every declared option of every registered method, by flag: {flag: (name, kinds, docs)}."""
+    flags = {}
+    for m in methods.REGISTRY.values():
+        for opt in m.options:
+            entry = flags.setdefault(opt.flag, (opt.name, set(), []))
+            entry[1].add(opt.kind)
+            entry[2].append(f"{m.name}: {opt.doc}")
+    return flags
+
+
 def parser() -> argparse.ArgumentParser:
     p = _Parser(prog="beamjump", description="Beams on Winkler foundations with stiffness "
                 "changes under a moving force: solvers, cross-checks and reports.")
@@ -53,23 +68,19 @@ def parser() -> argparse.ArgumentParser:
     info.add_argument("case", help="a case file path or the name of a bundled case")
     info.add_argument("--json", metavar="PATH")
 
+    lst = sub.add_parser("methods", help="the registered methods, what they represent and their options")
+    lst.add_argument("--json", metavar="PATH")
+
     run = sub.add_parser("run", help="deflection snapshots by one method (the run contract)")
     run.add_argument("case")
     run.add_argument("--method", required=True, help=", ".join(methods.names()))
     run.add_argument("--v", type=float, help="load velocity, m/s (overrides the case's runs)")
     run.add_argument("--positions", type=_floats,
                      help="load positions, m, relative to the first stiffness change")
-    run.add_argument("--modes", type=int, help="number of modes (modal methods)")
-    run.add_argument("--points", type=int, help="output points along the beam")
-    run.add_argument("--dt", type=float, help="time step, s (half-beams, fem)")
-    run.add_argument("--element-size", type=float, help="FE element size h, m")
-    run.add_argument("--element", choices=("hermite", "spline"), help="FE discretisation")
-    run.add_argument("--mass", choices=("consistent", "lumped"), help="FE mass matrix")
-    run.add_argument("--foundation", choices=("consistent", "nodal"), help="FE foundation model")
-    run.add_argument("--load", choices=("consistent", "nodal"), help="FE moving-load vector")
-    run.add_argument("--forces", choices=("constant", "linear"), help="half-beams junction forces")
-    run.add_argument("--radiation", action="store_true", default=None,
-                     help="steady-state: undamped radiation limit above v_cr")
+    # one flag per declared option (validated by the chosen method, which names the field)
+    for flag, (name, kinds, docs) in _option_flags().items():
+        extra = {"nargs": "?", "const": "true", "metavar": "true|false"} if kinds == {"bool"} else {}
+        run.add_argument(flag, dest=f"opt_{name}", help="; ".join(docs), **extra)
     run.add_argument("--json", metavar="PATH")
 
     mod = sub.add_parser("modes", help="global natural frequencies and mode shapes (Section 3.1)")
@@ -101,15 +112,27 @@ def main(argv=None) -> int:
     argv = _glue_negative_values(list(sys.argv[1:] if argv is None else argv))
     args = parser().parse_args(argv)
     try:
-        return {"info": _info, "run": _run, "modes": _modes, "report": _report,
-                "sweep": _sweep, "spectrum": _spectrum}[args.command](args)
+        with interruptible():
+            return {"info": _info, "run": _run, "modes": _modes, "report": _report, "methods": _methods,
+                    "sweep": _sweep, "spectrum": _spectrum}[args.command](args)
     except CaseError as exc:
         print(f"beamjump: error: {exc}", file=sys.stderr)
         return 2
+    except Interrupted as exc:
+        print(f"beamjump: interrupted by {exc.signal_name}; workers stopped, finished results kept "
+              "(run again to resume)", file=sys.stderr)
+        return 128 + exc.signum
+
+
+def _load(name):
+    """A case, with its [numerics] checked against the registry's declarations."""
+    case = load(name)
+    methods.check_numerics(case)
+    return case
 
 
 def _info(args) -> int:
-    case = load(args.case)
+    case = _load(args.case)
     vcr = case.critical_velocities()
     print(f"{case.name}: {case.title}")
     print(f"  beam      E = {case.beam.E:g} Pa, I = {case.beam.I:g} m^4, mu = {case.beam.mu:g} kg/m "
@@ -121,8 +144,11 @@ def _info(args) -> int:
               f"v_cr = {v:7.1f} m/s")
         x += s.length
     ld = case.load
-    print(f"  load      P = {ld.P / 1e3:g} kN, v = {ld.v:g} m/s, moving "
-          f"{'right' if ld.direction > 0 else 'left'} from {case.from_left(case.load_start):g} m")
+    if ld is None:
+        print("  load      none")
+    else:
+        print(f"  load      P = {ld.P / 1e3:g} kN, v = {ld.v:g} m/s, moving "
+              f"{'right' if ld.direction > 0 else 'left'} from {case.from_left(case.load_start):g} m")
     print(f"  damping   {_damping_text(case.damping)}")
     for r in case.runs:
         print(f"  run       v = {r.v:g} m/s at {', '.join(f'{p:g}' for p in r.positions)} m")
@@ -133,8 +159,8 @@ def _info(args) -> int:
             "segments": [{"length": s.length, "k": s.k, "critical_velocity": v}
                          for s, v in zip(case.foundation, vcr)],
             "supports": {"left": case.supports.left, "right": case.supports.right},
-            "load": {"P": ld.P, "v": ld.v, "start": case.from_left(case.load_start),
-                     "direction": ld.direction},
+            "load": None if ld is None else {"P": ld.P, "v": ld.v, "start": case.from_left(case.load_start),
+                                             "direction": ld.direction},
             "damping": case.damping.__dict__,
             "runs": [{"v": r.v, "positions": list(r.positions)} for r in case.runs],
         })
@@ -147,14 +173,42 @@ def _damping_text(d) -> str:
             "rayleigh": f"Rayleigh alpha = {d.alpha:g} 1/s, beta = {d.beta:g} s"}[d.kind]
 
 
+def _methods(args) -> int:
+    listing = [m.describe() for m in methods.REGISTRY.values()]
+    for d in listing:
+        print(f"{d['name']}: {d['summary']}")
+        print(f"  supports {', '.join(d['supports']) if d['supports'] else 'any'}; damping "
+              f"{', '.join(d['damping'])}; segments {d['segments'][0]}..{d['segments'][1] or 'any'}"
+              f"{'; v = 0 (static)' if d['static'] else ''}{'' if d['judged'] else '; a reference (not judged)'}")
+        for o in d["options"]:
+            default = "computed" if o["default"] is None else json.dumps(o["default"])
+            print(f"    --{o['name'].replace('_', '-'):<18} {o['accepts']}; default {default}: {o['doc']}")
+    if args.json:
+        write_json(args.json, listing)
+    return 0
+
+
+def _given_options(args, method) -> dict:
+    """The option flags the user typed, converted for the chosen method (validated there)."""
+    m = methods.get(method)
+    declared = {o.name: o for o in m.options}
+    out = {}
+    for key, text in vars(args).items():
+        if not key.startswith("opt_") or text is None:
+            continue
+        name = key[4:]
+        out[name] = declared[name].parse(text) if name in declared else text
+    return out
+
+
 def _run(args) -> int:
-    case = load(args.case)
-    overrides = {"modes": args.modes, "points": args.points, "radiation": args.radiation,
-                 "dt": args.dt, "element_size": args.element_size, "element": args.element, "mass": args.mass,
-                 "foundation": args.foundation, "load": args.load, "forces": args.forces}
+    case = _load(args.case)
+    overrides = _given_options(args, args.method)
     runs = methods.runs_for(case, args.v, args.positions)
     t0 = time.perf_counter()
-    results = [methods.solve(case, args.method, r, overrides) for r in runs]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResolutionWarning)  # printed below, once, as one line each
+        results = [methods.run(case, args.method, r, overrides) for r in runs]
     runtime = time.perf_counter() - t0
     first = results[0]
     for r in results:
@@ -164,16 +218,17 @@ def _run(args) -> int:
                   f"max up {peak_up * 1e3:.3f} mm")
     print(f"{args.method}: {sum(len(r.positions) for r in results)} snapshots in {runtime:.2f} s "
           f"({', '.join(f'{k}={v}' for k, v in first.numerics.items())})")
+    warned = list(dict.fromkeys(w for r in results for w in r.warnings))
+    for text in warned:
+        print(f"beamjump: warning: {text}", file=sys.stderr)
     if args.json:
-        write_json(args.json, {
-            "case": case.name, "method": args.method,
-            "x": first.x.tolist(),
-            "snapshots": [{"position": float(p), "v": float(r.v), "w": row.tolist()}
-                          for r in results for p, row in zip(r.positions, r.w)],
-            "runtime_s": runtime,
-            "numerics": first.numerics,
-            "convergence": [r.convergence for r in results],
-        })
+        parts = [r.to_json() for r in results]
+        out = {"case": case.name, **parts[0]}
+        out["snapshots"] = [s for part in parts for s in part["snapshots"]]
+        out["runtime_s"] = runtime
+        out["convergence"] = [part["convergence"] for part in parts]
+        out["warnings"] = warned
+        write_json(args.json, out)
     return 0
 
 
@@ -182,7 +237,7 @@ def _modes(args) -> int:
 
     from analytic import global_modes
 
-    case = load(args.case)
+    case = _load(args.case)
     if args.count < 1:
         raise CaseError(f"--count: must be >= 1, got {args.count}")
     if not 0 <= args.shapes <= args.count:
@@ -215,6 +270,8 @@ def _modes(args) -> int:
 def _sweep(args) -> int:
     from . import sweep
 
+    for name in args.cases:
+        _load(name)
     names = args.cases or [f"sweep_{d}_{r}" for d in ("soft_to_strong", "strong_to_soft") for r in (2, 4, 8)]
     if args.workers < 1:
         raise CaseError(f"--workers: must be >= 1, got {args.workers}")
@@ -235,6 +292,8 @@ def _report(args) -> int:
     names = bundled_names() if args.all else list(args.cases)
     if not names:
         raise CaseError("report: name at least one case, or --all")
+    for name in names:
+        _load(name)
     return report.main(names, args.out, only_with_runs=args.all)  # 1 when a declared tolerance fails
 
 

@@ -15,12 +15,10 @@ import numpy as np  # noqa: E402
 
 from .io import write_atomic  # noqa: E402
 
-STYLES = {"global-modes": dict(color="k", lw=1.6, ls="-"),
-          "half-beams": dict(color="tab:blue", lw=1.2, ls="--"),
-          "fem": dict(color="tab:red", lw=1.0, ls=":"),
-          "infinite": dict(color="tab:green", lw=1.0, ls="-."),
-          "homogeneous": dict(color="tab:purple", lw=1.0, ls="--"),
-          "steady-state": dict(color="0.6", lw=0.8, ls="-")}
+def _style(method: str) -> dict:
+    """A method's declared curve style (the registry's), or matplotlib's defaults."""
+    from . import methods
+    return dict(methods.REGISTRY[method].style) if method in methods.REGISTRY else {}
 
 
 def _save(fig, path) -> Path:
@@ -36,7 +34,7 @@ def deflections(path, v, positions, curves, interfaces=(0.0,)):
     fig, axes = plt.subplots(n, 1, figsize=(8, 2.3 * n), squeeze=False, sharex=True)
     for i, (ax, p) in enumerate(zip(axes[:, 0], positions)):
         for m, (x, w) in curves.items():
-            ax.plot(x, -1e3 * w[i], label=m, **STYLES.get(m, {}))
+            ax.plot(x, -1e3 * w[i], label=m, **_style(m))
         for xi in interfaces:
             ax.axvline(xi, color="0.8", lw=0.8)
         ax.axvline(p, color="tab:orange", lw=0.8, ls="--")

@@ -10,7 +10,8 @@ import numpy as np
 
 from analytic import global_modes
 from cases import Case, CaseError
-from fem import assembly, eigen, mesh as meshing
+from fem import eigen
+from fem import solve as fem_solve
 
 from . import figures, mac
 
@@ -32,8 +33,8 @@ def compare(case: Case, results: dict, skipped: dict, folder, figs: list, count:
     if fe is None:
         return None
     opts = fe.numerics
-    mesh = meshing.build(case, opts["element_size"])
-    sysm = assembly.system(case, mesh, opts["mass"], opts["foundation"])
+    sysm = fem_solve.system(case, opts["element_size"], opts["element"], opts["mass"], opts["foundation"])
+    mesh = sysm.mesh
     n = int(min(count, sysm.free.size // 3))
     try:
         found = global_modes.find(case, n)

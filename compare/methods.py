@@ -1,56 +1,86 @@
 """The registry of methods: one place, one entry per method.
 
-Every method is ``solve(case, run, numerics) -> RunResult``. Numerics come from
-the case file's ``[numerics.<method>]`` table, overridden by the caller.
+Every method is a :class:`cases.Method`; the registry lists the classes, and the CLI,
+reports, figures and sweeps ask it, never a method's name. Numerics come from the case
+file's ``[numerics.<method>]`` table, overridden by the caller.
+
+>>> from cases import load
+>>> r = solve(load("case_study_2"), "steady-state", v=200.0, positions=[-1.0, 8.0], points=11)
+>>> r.w.shape, r.method
+((2, 11), 'steady-state')
 """
 from __future__ import annotations
 
-import math
+import difflib
 
-from cases import Case, CaseError, Run, RunResult
+from cases import Case, CaseError, Method, Run, RunResult
 
-from analytic import global_modes, half_beams, homogeneous, infinite, steady_state
-from fem import solve as fem_solve
+from analytic.global_modes import GlobalModes
+from analytic.half_beams import HalfBeams
+from analytic.homogeneous import Homogeneous
+from analytic.infinite import InfiniteBeam
+from analytic.steady_state import SteadyState
+from fem.solve import FiniteElements
 
-REGISTRY = {
-    homogeneous.METHOD: homogeneous.solve,
-    global_modes.METHOD: global_modes.solve,
-    half_beams.METHOD: half_beams.solve,
-    fem_solve.METHOD: fem_solve.solve,
-    steady_state.METHOD: steady_state.solve,
-    infinite.METHOD: infinite.solve,
-}
+# The order is the reports' order: the first judged method present is the reference.
+METHODS = (GlobalModes, HalfBeams, FiniteElements, Homogeneous, SteadyState, InfiniteBeam)
+REGISTRY: dict[str, Method] = {cls.name: cls() for cls in METHODS}
 
 
 def names() -> list[str]:
     return list(REGISTRY)
 
 
+def get(name: str) -> Method:
+    try:
+        return REGISTRY[name]
+    except KeyError:
+        near = difflib.get_close_matches(str(name), REGISTRY, n=1)
+        hint = f"; did you mean {near[0]!r}?" if near else ""
+        raise CaseError(f"method: unknown method {name!r} (available: {', '.join(REGISTRY)}){hint}") from None
+
+
+def check_numerics(case: Case) -> None:
+    """Every ``[numerics.<method>]`` table names a method and holds only its valid settings."""
+    for method, settings in case.numerics.items():
+        if method not in REGISTRY:
+            near = difflib.get_close_matches(method, REGISTRY, n=1)
+            hint = f"; did you mean {near[0]!r}?" if near else ""
+            raise CaseError(f"numerics.{method}: unknown method {method!r} "
+                            f"(available: {', '.join(REGISTRY)}){hint}")
+        REGISTRY[method].check_options(settings)
+
+
 def runs_for(case: Case, v: float | None = None, positions=None) -> list[Run]:
     """The runs a call asks for: the case's [[runs]], with --v / --positions overriding."""
+    load = case.require_load("a run")
     if positions is not None:
-        return [Run(v=case.load.v if v is None else v, positions=tuple(positions))]
-    base = list(case.runs) or [Run(v=case.load.v, positions=(0.0,))]
+        return [Run(v=load.v if v is None else v, positions=tuple(positions))]
+    base = list(case.runs) or [Run(v=load.v, positions=(0.0,))]
     if v is None:
         return base
     return [Run(v=v, positions=r.positions) for r in base]
 
 
-def solve(case: Case, method: str, run: Run, overrides: dict | None = None) -> RunResult:
-    try:
-        fn = REGISTRY[method]
-    except KeyError:
-        raise CaseError(f"method: unknown method {method!r} (available: {', '.join(REGISTRY)})") from None
-    numerics = dict(case.numerics.get(method, {}))
-    numerics.update({k: v for k, v in (overrides or {}).items() if v is not None})
-    if not math.isfinite(run.v):
-        raise CaseError(f"v: must be finite, got {run.v!r}")
-    if run.v < 0 or (run.v == 0 and method != steady_state.METHOD):
-        raise CaseError(f"v: must be positive for {method} (v = 0, a static solution, only "
-                        f"for {steady_state.METHOD}), got {run.v!r}")
-    for p in run.positions:
-        lo, hi = case.from_left(0.0), case.from_left(case.length)
-        if not (lo - 1e-9 * case.length <= p <= hi + 1e-9 * case.length):
-            raise CaseError(f"positions: {p} m lies outside the beam [{lo}, {hi}] m "
-                            "(positions are relative to the first stiffness change)")
-    return fn(case, run, numerics)
+def options_for(case: Case, method: str, overrides: dict | None = None) -> dict:
+    """The case's ``[numerics.<method>]`` with the caller's non-None overrides on top."""
+    out = dict(case.numerics.get(method, {}))
+    out.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    return out
+
+
+def run(case: Case, method: str, run_: Run, overrides: dict | None = None) -> RunResult:
+    """One run of one registered method."""
+    m = get(method)
+    check_numerics(case)
+    return m.solve(case, run_, options_for(case, method, overrides))
+
+
+def solve(case: Case, method: str, v: float | None = None, positions=None, **options) -> RunResult:
+    """The notebook call: ``solve(case, "global-modes", v=200, positions=[-1, 8], modes=300)``.
+
+    ``v`` defaults to the case's load speed, ``positions`` to the case's first run's (or 0);
+    ``options`` are the method's numerics (see ``beamjump methods``).
+    """
+    chosen = runs_for(case, v, positions)[0]
+    return run(case, method, chosen, options)

@@ -12,19 +12,25 @@ from pathlib import Path
 
 import numpy as np
 
+import warnings
+
 import analytic
 from analytic import global_modes, modal
-from cases import Case, CaseError, bundled_names, load
+from cases import Case, ResolutionWarning, bundled_names, load, plain
 
 from . import figures, frequencies, length_study, methods
 from .io import write_atomic, write_json
 from .metrics import discrepancy, resample, verdict
 from .progress import Progress
 
-# converged solvers of the same finite beam, judged by the tolerances; the infinite beam and
-# the steady state are references for a different problem (no supports), measured but not judged
-JUDGED = ("global-modes", "half-beams", "fem", "homogeneous")
-ANALYTIC = {"global-modes", "half-beams", "infinite", "homogeneous"}
+# Points along the beam and instants over the passage of the space-time figure.
+SPACE_TIME_POINTS, SPACE_TIME_TIMES = 801, 301
+
+
+def _judged(name: str) -> bool:
+    """Converged solvers of the same finite beam are judged by the tolerances; references for a
+    different problem (no supports: the infinite beam, the steady state) are measured only."""
+    return methods.get(name).judged
 
 
 def main(names, out, only_with_runs=False) -> int:
@@ -50,28 +56,38 @@ def main(names, out, only_with_runs=False) -> int:
 
 
 def _solve_all(case: Case, bar: Progress):
-    results, skipped = {}, {}
+    """Every applicable method on every run. A method that cannot represent the case says so
+    through ``applicable`` (recorded as skipped); any other CaseError is bad input and stops."""
+    results, skipped, warned = {}, {}, {}
     for run in methods.runs_for(case):
         for m in methods.names():
-            try:
-                results.setdefault(run.v, {})[m] = methods.solve(case, m, run)
-            except CaseError as exc:
-                skipped[m] = str(exc)
+            method = methods.get(m)
+            options = methods.options_for(case, m)
+            reason = method.applicable(case, run.v, method.check_options(options))
+            if reason:
+                skipped[m] = reason
+            else:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", ResolutionWarning)  # recorded in the report
+                    r = methods.run(case, m, run)
+                results.setdefault(run.v, {})[m] = r
+                if r.warnings:
+                    warned.setdefault(m, []).extend(r.warnings)
             bar.step(f"{case.name} v={run.v:g} {m}")
-    return results, skipped
+    return results, skipped, warned
 
 
 def case_report(case: Case, folder: Path, bar: Progress | None = None) -> dict:
     bar = bar or Progress(len(methods.runs_for(case)) * len(methods.names()) + 1)
-    results, skipped = _solve_all(case, bar)
+    results, skipped, warned = _solve_all(case, bar)
     tol = case.tolerances
     metrics = {"case": case.name, "title": case.title, "beamjump_version": analytic.__version__,
                "generated": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
                "parameters": _parameters(case), "tolerances": tol, "skipped": skipped,
-               "methods": {}, "runs": []}
+               "warnings": warned, "methods": {}, "runs": []}
     figs = []
     for v, res in results.items():
-        base = next((m for m in JUDGED if m in res), next(iter(res)))
+        base = next((m for m in res if _judged(m)), next(iter(res)))
         x = res[base].x
         curves = {m: (x, resample(r, x)) for m, r in res.items()}
         entry = {"v": v, "positions": res[base].positions.tolist(), "reference": base,
@@ -79,7 +95,7 @@ def case_report(case: Case, folder: Path, bar: Progress | None = None) -> dict:
         for m, r in res.items():
             info = metrics["methods"].setdefault(m, {"runtime_s": 0.0, "numerics": {}, "convergence": {}})
             info["runtime_s"] += r.runtime_s
-            info["numerics"][f"{v:g}"] = _plain(r.numerics)
+            info["numerics"][f"{v:g}"] = plain(r.numerics)
             info["convergence"][f"{v:g}"] = r.convergence
         for i, p in enumerate(entry["positions"]):
             snap = {"position": p, "peaks": {m: {"down": float(w[i].max()), "up": float(-w[i].min())}
@@ -90,9 +106,9 @@ def case_report(case: Case, folder: Path, bar: Progress | None = None) -> dict:
         for a, b in _pairs(list(res)):
             key = f"{a} vs {b}"
             worst = max(s["pairs"][key]["max_rel"] for s in entry["snapshots"])
-            judged = a in JUDGED and b in JUDGED
-            limit = (tol.get("analytic") if a in ANALYTIC and b in ANALYTIC else tol.get("displacement")) \
-                if judged else None
+            judged = _judged(a) and _judged(b)
+            both_analytic = methods.get(a).analytic and methods.get(b).analytic
+            limit = (tol.get("analytic") if both_analytic else tol.get("displacement")) if judged else None
             entry["pairs"][key] = {"worst_max_rel": worst, "tolerance": limit,
                                    "verdict": verdict(worst, limit)}
         metrics["runs"].append(entry)
@@ -106,6 +122,8 @@ def case_report(case: Case, folder: Path, bar: Progress | None = None) -> dict:
         metrics["length_study"] = length_study.study(case, folder=folder, figs=figs)
     bar.step(f"{case.name} spectrum and figures")
     verdicts = [p["verdict"] for r in metrics["runs"] for p in r["pairs"].values()]
+    if warned:  # a run that cannot resolve its problem cannot pass
+        verdicts.append("fail")
     if metrics["spectrum"] and metrics["spectrum"].get("verdict"):
         verdicts.append(metrics["spectrum"]["verdict"])
     metrics["verdict"] = "fail" if "fail" in verdicts else ("pass" if "pass" in verdicts else "n/a")
@@ -115,20 +133,18 @@ def case_report(case: Case, folder: Path, bar: Progress | None = None) -> dict:
 
 
 def _pairs(names):
-    order = [m for m in JUDGED if m in names] + [m for m in names if m not in JUDGED]
+    order = [m for m in names if _judged(m)] + [m for m in names if not _judged(m)]
     return [(a, b) for i, a in enumerate(order) for b in order[i + 1:]]
 
 
 def _space_time(case: Case, folder: Path, figs: list) -> None:
     for run in methods.runs_for(case):
-        try:
-            n = global_modes.default_modes(case, run.v)
-            ms = global_modes.find(case, n).modes
-            ms.a = modal.modal_damping(case, ms.omega2, "global-modes")
-        except CaseError:
+        method = methods.get(global_modes.METHOD)
+        if method.applicable(case, run.v):
             return
-        x = np.linspace(0.0, case.length, 801)
-        t = np.linspace(0.0, case.load_exit_time * case.load.v / run.v, 301)
+        _, ms = global_modes.damped_modes(case, global_modes.default_modes(case, run.v))
+        x = np.linspace(0.0, case.length, SPACE_TIME_POINTS)
+        t = np.linspace(0.0, case.load_exit_time * case.load.v / run.v, SPACE_TIME_TIMES)
         w = modal.field(ms, case, run.v, x, t)
         name = f"space_time_v{run.v:g}.png"
         figures.space_time(folder / name, case.from_left(x), t, w, run.v,
@@ -145,10 +161,6 @@ def _parameters(case: Case) -> dict:
                          for s, v in zip(case.foundation, case.critical_velocities())],
             "supports": [case.supports.left, case.supports.right], "P": case.load.P,
             "damping": dict(case.damping.__dict__)}
-
-
-def _plain(d):
-    return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in d.items()}
 
 
 def _markdown(case: Case, m: dict, figs) -> str:
@@ -171,6 +183,9 @@ def _markdown(case: Case, m: dict, figs) -> str:
         L.append(f"| {name} | {info['runtime_s']:.2f} | {nums} | {conv} |")
     for name, why in m["skipped"].items():
         L.append(f"| {name} | - | not applicable: {why} | |")
+    if m["warnings"]:
+        L += ["", "**Warnings: settings that ran but cannot resolve the problem (the verdict fails):**", ""]
+        L += [f"- {text}" for texts in m["warnings"].values() for text in dict.fromkeys(texts)]
     for run in m["runs"]:
         L += ["", f"## v = {run['v']:g} m/s", "", "Peaks per snapshot (mm, down / up):", "",
               "| load at (m) | " + " | ".join(run["snapshots"][0]["peaks"]) + " |",
@@ -219,9 +234,7 @@ def _explain(pair: str, m: dict) -> str:
     for method in pair.split(" vs "):
         info = m["methods"].get(method, {})
         conv = [c for c in info.get("convergence", {}).values() if c is not None]
-        if method == "fem":
-            notes.append("the FE error is dominated by Newmark's period error (dt in the numerics above).")
-        elif conv:
+        if conv:
             notes.append(f"{method} estimates its own error at up to {max(conv):.1e} of the peak.")
     return " ".join(notes)
 

@@ -19,7 +19,8 @@ import numpy as np  # noqa: E402
 
 from analytic import global_modes  # noqa: E402
 from cases import Case, CaseError, Segment, load  # noqa: E402
-from fem import assembly, eigen, mesh as meshing, splines  # noqa: E402
+from fem import eigen  # noqa: E402
+from fem import solve as fem_solve  # noqa: E402
 
 from . import frequencies, mac  # noqa: E402
 from .figures import _save  # noqa: E402
@@ -32,9 +33,7 @@ PAPER = {"full track": (0.259, 0.785), "UIC60": (0.019, 0.290)}
 
 
 def fe_system(case, h, element, mass, foundation):
-    if element == "spline":
-        return splines.system(case, h)
-    return assembly.system(case, meshing.build(case, h), mass, foundation)
+    return fem_solve.system(case, h, element, mass, foundation)
 
 
 def exact_pinned(case: Case, n: int) -> np.ndarray:
@@ -88,8 +87,6 @@ def two_region(form, h=0.25) -> dict:
 
 def transient() -> list[dict]:
     """Case study 2's runs by the Hermite and the spline FE against the global modes."""
-    from fem import solve as fem_solve
-
     from .metrics import resample
     case = load("case_study_2")
     rows = []
@@ -97,7 +94,7 @@ def transient() -> list[dict]:
         ref = global_modes.solve(case, run, {"points": 2001})
         peak = np.abs(ref.w).max()
         for element in ("hermite", "spline"):
-            r = fem_solve.solve(case, run, {"element": element})
+            r = fem_solve.solve(case, run, {"element": element, "estimate": False})
             rows.append({"v": run.v, "element": element, "dofs": r.numerics["dofs"], "dt": r.numerics["dt"],
                          "runtime_s": r.runtime_s,
                          "max_rel": float(np.abs(resample(r, ref.x) - ref.w).max() / peak)})

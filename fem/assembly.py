@@ -12,14 +12,16 @@ import numpy as np
 import scipy.sparse as sp
 
 from cases import Case, CaseError
+from cases import free_dofs as _free_dofs
 
 from . import elements
 from .mesh import Mesh
 
-_FIXED = {"pinned": (0,), "clamped": (0, 1), "free": ()}
+MASS = ("consistent", "lumped")
+FOUNDATION = ("consistent", "nodal")
 
 
-@dataclass
+@dataclass(frozen=True)
 class System:
     mesh: Mesh
     K: sp.csr_matrix  # beam + foundation stiffness on the free DOFs
@@ -29,6 +31,7 @@ class System:
     options: dict
     observe: sp.csr_matrix | None = None  # free DOFs -> w at mesh.x (None: Hermite nodal w)
     observe_slope: sp.csr_matrix | None = None  # free DOFs -> w' at mesh.x
+    space: object = None  # the spline space (splines only)
 
 
 def _assemble(mesh: Mesh, blocks: np.ndarray, n_dofs: int) -> sp.csr_matrix:
@@ -39,9 +42,21 @@ def _assemble(mesh: Mesh, blocks: np.ndarray, n_dofs: int) -> sp.csr_matrix:
 
 
 def free_dofs(case: Case, mesh: Mesh) -> np.ndarray:
-    fixed = {d for d in _FIXED[case.supports.left]}
-    fixed |= {mesh.n_dofs - 2 + d for d in _FIXED[case.supports.right]}
-    return np.array([i for i in range(mesh.n_dofs) if i not in fixed])
+    return _free_dofs(mesh.n_dofs, (case.supports.left, case.supports.right))
+
+
+def damping(case: Case, M, K, dashpots, method: str = "fem"):
+    """The damping matrix of the case's kind: ``dashpots(c)`` for distributed dashpots c (the
+    discretisation's own pattern), alpha M + beta K for Rayleigh, None for none."""
+    d = case.damping
+    if d.kind == "none":
+        return None
+    if d.kind == "viscous":
+        return dashpots(d.c)
+    if d.kind == "rayleigh":
+        return d.alpha * M + d.beta * K
+    raise CaseError(f"{method}: damping kind {d.kind!r} cannot be represented "
+                    "(modal log decrement is for the analytic methods; use c or alpha/beta)")
 
 
 def system(case: Case, mesh: Mesh, mass: str = "consistent", foundation: str = "consistent",
@@ -62,16 +77,7 @@ def system(case: Case, mesh: Mesh, mass: str = "consistent", foundation: str = "
     else:
         raise CaseError(f"numerics.{method}.mass: must be consistent or lumped, got {mass!r}")
     K = Kb + Kf
-    d = case.damping
-    if d.kind == "none":
-        C = None
-    elif d.kind == "viscous":  # distributed dashpots: the consistent pattern of c
-        C = _assemble(mesh, elements.consistent_mass(d.c, mesh.h), n)
-    elif d.kind == "rayleigh":
-        C = d.alpha * M + d.beta * K
-    else:
-        raise CaseError(f"{method}: damping kind {d.kind!r} cannot be represented "
-                        "(modal log decrement is for the analytic methods; use c or alpha/beta)")
+    C = damping(case, M, K, lambda c: _assemble(mesh, elements.consistent_mass(c, mesh.h), n), method)
     free = free_dofs(case, mesh)
     pick = lambda A: None if A is None else A[free][:, free].tocsr()  # noqa: E731
     return System(mesh, pick(K), pick(M), pick(C), free, {"mass": mass, "foundation": foundation})

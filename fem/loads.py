@@ -13,10 +13,12 @@ from cases import Case, CaseError
 from . import elements
 from .mesh import Mesh
 
+LOAD_KINDS = ("consistent", "nodal")
+
 
 class MovingLoad:
     def __init__(self, case: Case, mesh: Mesh, free: np.ndarray, v: float, kind: str = "consistent"):
-        if kind not in ("consistent", "nodal"):
+        if kind not in LOAD_KINDS:
             raise CaseError(f"numerics.fem.load: must be consistent or nodal, got {kind!r}")
         self.kind, self.mesh, self.v = kind, mesh, v
         self.P, self.start, self.d = case.load.P, case.load_start, case.load.direction

@@ -36,20 +36,25 @@ class Mesh:
         return e, x - self.x[e]
 
 
-def build(case: Case, h: float) -> Mesh:
-    """The largest uniform element size not exceeding h on each segment."""
+def breaks(case: Case, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Element ends from the left end (a break at every stiffness change, the largest uniform
+    element size not exceeding h on each segment), each element's length and segment."""
     if not (np.isfinite(h) and h > 0):
         raise CaseError(f"numerics.fem.element_size: must be a positive number, got {h!r}")
-    xs, hs, ks, segs = [np.array([0.0])], [], [], []
+    xs, hs, segs = [np.array([0.0])], [], []
     x0 = 0.0
     for i, s in enumerate(case.foundation):
         n = max(1, int(np.ceil(s.length / h - 1e-9)))
-        nodes = x0 + s.length * np.arange(1, n + 1) / n
-        xs.append(nodes)
+        xs.append(x0 + s.length * np.arange(1, n + 1) / n)
         hs.append(np.full(n, s.length / n))
-        ks.append(np.full(n, s.k))
         segs.append(np.full(n, i))
         x0 += s.length
     x = np.concatenate(xs)
     x[-1] = case.length
-    return Mesh(x=x, h=np.concatenate(hs), k=np.concatenate(ks), segment=np.concatenate(segs))
+    return x, np.concatenate(hs), np.concatenate(segs)
+
+
+def build(case: Case, h: float) -> Mesh:
+    """The Hermite mesh on :func:`breaks`."""
+    x, lengths, segment = breaks(case, h)
+    return Mesh(x=x, h=lengths, k=case.stiffnesses[segment], segment=segment)

@@ -2,9 +2,33 @@
 
 The effective stiffness a0 M + (1 + alpha)(K + a1 C) is factorised once (banded
 Cholesky); each step costs three sparse products and one banded solve, O(DOFs).
-Snapshots between steps come from the cubic Hermite interpolant of the
-displacement/velocity pair at the two ends of the step (fourth-order, well inside
-Newmark's second-order error).
+What a run records is up to its observers (:mod:`fem.observers`): snapshots between
+steps (cubic Hermite interpolation of the displacement/velocity pair), the envelope
+of w over the passage, the discrete energy.
+
+Newmark's scheme (Newmark 1959):
+
+    u_{n+1} = u_n + dt v_n + dt^2 ((1/2 - beta) a_n + beta a_{n+1}),
+    v_{n+1} = v_n + dt ((1 - gamma) a_n + gamma a_{n+1}).
+
+Solved for the new acceleration and velocity in terms of du = u_{n+1} - u_n:
+
+    a_{n+1} = a0 du - a2 v_n - a3 a_n,    v_{n+1} = a1 du - a4 v_n - a5 a_n,
+    a0 = 1/(beta dt^2), a1 = gamma/(beta dt), a2 = 1/(beta dt), a3 = 1/(2 beta) - 1,
+    a4 = gamma/beta - 1, a5 = dt (gamma/(2 beta) - 1).
+
+HHT-alpha (Hilber, Hughes & Taylor 1977) weights the elastic, damping and external
+forces between the two ends of the step,
+
+    M a_{n+1} + (1 + alpha)(C v_{n+1} + K u_{n+1}) - alpha (C v_n + K u_n)
+        = (1 + alpha) F_{n+1} - alpha F_n,
+
+which with the relations above is Keff du = (1 + alpha) F_{n+1} - alpha F_n - K u_n
++ M (a2 v_n + a3 a_n) + C ((1 + alpha)(a4 v_n + a5 a_n) + alpha v_n), Keff = a0 M +
+(1 + alpha)(K + a1 C). For alpha = 0 the step solves for u_{n+1} directly (one product
+fewer). Unconditionally stable and second order for alpha in [-1/3, 0] with
+beta = (1 - alpha)^2 / 4, gamma = 1/2 - alpha (the defaults), and for alpha = 0 whenever
+2 beta >= gamma >= 1/2.
 """
 from __future__ import annotations
 
@@ -16,41 +40,72 @@ import scipy.sparse.linalg
 from scipy.linalg import lapack
 
 from .assembly import System, to_banded
+from .observers import Energy, Envelope, Snapshots
+
+ALPHA_RANGE = (-1.0 / 3.0, 0.0)
 
 
-@dataclass
+@dataclass(frozen=True)
 class History:
     times: np.ndarray  # snapshot times
     u: np.ndarray  # (snapshots, free DOFs)
     w_max: np.ndarray  # running max of w per node over the passage (m)
     w_min: np.ndarray
-    field_t: np.ndarray | None = None
-    field_u: np.ndarray | None = None  # (stored steps, free DOFs)
     energy: np.ndarray | None = None  # discrete energy 1/2 v'Mv + 1/2 u'Ku at every step
     steps: int = 0
     beta: float = 0.25
     gamma: float = 0.5
 
 
-def integrate(sysm: System, load, dt: float, t_end: float, snapshot_times=(), beta=None, gamma=None,
-              alpha=0.0, field_every: int = 0, energy: bool = False) -> History:
-    """Integrate from rest over [0, t_end] with step dt under the moving ``load``.
+@dataclass(frozen=True)
+class Coefficients:
+    """The a0 .. a5 of the module docstring for one (beta, gamma, dt)."""
+    a0: float
+    a1: float
+    a2: float
+    a3: float
+    a4: float
+    a5: float
 
-    beta, gamma default to HHT's (1 - alpha)^2 / 4 and 1/2 - alpha (average acceleration
-    for alpha = 0), which keep the scheme unconditionally stable and second order.
-    """
-    if not -1.0 / 3.0 <= alpha <= 0.0:
+    @classmethod
+    def of(cls, beta: float, gamma: float, dt: float) -> "Coefficients":
+        return cls(1.0 / (beta * dt * dt), gamma / (beta * dt), 1.0 / (beta * dt), 1.0 / (2 * beta) - 1.0,
+                   gamma / beta - 1.0, dt * (gamma / (2 * beta) - 1.0))
+
+
+def hht_parameters(alpha: float, beta=None, gamma=None) -> tuple[float, float]:
+    """beta, gamma: HHT's (1 - alpha)^2 / 4 and 1/2 - alpha unless given."""
+    if not ALPHA_RANGE[0] <= alpha <= ALPHA_RANGE[1]:
         raise ValueError("HHT alpha must lie in [-1/3, 0]")
-    beta = (1 - alpha) ** 2 / 4 if beta is None else beta
-    gamma = 0.5 - alpha if gamma is None else gamma
+    return ((1 - alpha) ** 2 / 4 if beta is None else beta), (0.5 - alpha if gamma is None else gamma)
+
+
+def integrate(sysm: System, load, dt: float, t_end: float, snapshot_times=(), beta=None, gamma=None,
+              alpha=0.0, energy: bool = False) -> History:
+    """Integrate from rest over [0, t_end] with step dt under the moving ``load``: snapshots at
+    ``snapshot_times``, the envelope of w, and (``energy``) the discrete energy at every step."""
+    beta, gamma = hht_parameters(alpha, beta, gamma)
+    snaps = Snapshots(snapshot_times, sysm.K.shape[0])
+    env = Envelope(sysm)
+    observers = [snaps, env] + ([Energy(sysm)] if energy else [])
+    steps = march(sysm, load, dt, t_end, observers, beta, gamma, alpha)
+    if not snaps.complete:
+        raise RuntimeError(f"fem: snapshots after t = {steps * dt} s were not reached (a bug)")
+    w_max, w_min = env.nodal()
+    return History(snaps.times, snaps.u, w_max, w_min, observers[2].values() if energy else None,
+                   steps, beta, gamma)
+
+
+def march(sysm: System, load, dt: float, t_end: float, observers, beta: float, gamma: float,
+          alpha: float = 0.0) -> int:
+    """The step loop: every observer's ``step(t1, dt, u, v, u_new, v_new)`` after each step (t1 its end).
+    Returns the number of steps."""
     K, M, C = sysm.K, sysm.M, sysm.C
     n = K.shape[0]
-    a0, a1 = 1.0 / (beta * dt * dt), gamma / (beta * dt)
-    a2, a3 = 1.0 / (beta * dt), 1.0 / (2 * beta) - 1.0
-    a4, a5 = gamma / beta - 1.0, dt * (gamma / (2 * beta) - 1.0)
-    Keff = a0 * M + (1 + alpha) * K
+    co = Coefficients.of(beta, gamma, dt)
+    Keff = co.a0 * M + (1 + alpha) * K
     if C is not None:
-        Keff = Keff + (1 + alpha) * a1 * C
+        Keff = Keff + (1 + alpha) * co.a1 * C
     chol = scipy.linalg.cholesky_banded(to_banded(Keff), lower=False)
     steps = int(np.ceil(t_end / dt - 1e-6))
     load_idx, load_val = load.table(dt * np.arange(steps + 1))
@@ -61,64 +116,30 @@ def integrate(sysm: System, load, dt: float, t_end: float, snapshot_times=(), be
     F_old[n] = 0.0
     # initial acceleration from rest: M a(0) = F(0) (zero on DOFs without inertia)
     acc = _initial_acceleration(M, F_old[:n])
-    obs = sysm.observe
-    if obs is None:  # Hermite: w is a DOF at every node
-        wdofs = np.flatnonzero(sysm.free % 2 == 0)
-        node_of = sysm.free[wdofs] // 2
-    else:
-        node_of = np.arange(sysm.mesh.x.size)
-    w_max = np.zeros(sysm.mesh.x.size)
-    w_min = np.zeros(sysm.mesh.x.size)
-    wmax_f, wmin_f = np.zeros(node_of.size), np.zeros(node_of.size)
-    snaps = np.sort(np.asarray(snapshot_times, float))
-    out = np.zeros((snaps.size, n))
-    field_t, field_u = [], []
-    energies = []
-    si = 0
     for step in range(steps):
-        t1 = (step + 1) * dt
         np.add.at(F_new, load_idx[step + 1], load_val[step + 1])
         F_new[n] = 0.0
         Fn = F_new[:n]
         if alpha == 0.0:  # solve for u_{n+1} directly: one product with M (and C)
-            rhs = Fn + M @ (a0 * u + a2 * v + a3 * acc)
+            rhs = Fn + M @ (co.a0 * u + co.a2 * v + co.a3 * acc)
             if C is not None:
-                rhs += C @ (a1 * u + a4 * v + a5 * acc)
+                rhs += C @ (co.a1 * u + co.a4 * v + co.a5 * acc)
             u_new, info = lapack.dpbtrs(chol, rhs, lower=0)
             du = u_new - u
         else:
-            rhs = (1 + alpha) * Fn - alpha * F_old[:n] - K @ u + M @ (a2 * v + a3 * acc)
+            rhs = (1 + alpha) * Fn - alpha * F_old[:n] - K @ u + M @ (co.a2 * v + co.a3 * acc)
             if C is not None:
-                rhs += C @ ((1 + alpha) * (a4 * v + a5 * acc) + alpha * v)
+                rhs += C @ ((1 + alpha) * (co.a4 * v + co.a5 * acc) + alpha * v)
             du, info = lapack.dpbtrs(chol, rhs, lower=0)
             u_new = u + du
-        a_new = a0 * du - a2 * v - a3 * acc
+        a_new = co.a0 * du - co.a2 * v - co.a3 * acc
         v_new = v + dt * ((1 - gamma) * acc + gamma * a_new)
-        t0 = t1 - dt
-        while si < snaps.size and snaps[si] <= t1 + 1e-6 * dt:
-            s = min(max((snaps[si] - t0) / dt, 0.0), 1.0)
-            h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
-            h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
-            out[si] = h00 * u + h10 * dt * v + h01 * u_new + h11 * dt * v_new
-            si += 1
-        w_now = u_new[wdofs] if obs is None else obs @ u_new
-        np.maximum(wmax_f, w_now, out=wmax_f)
-        np.minimum(wmin_f, w_now, out=wmin_f)
+        for obs in observers:
+            obs.step((step + 1) * dt, dt, u, v, u_new, v_new)
         u, v, acc = u_new, v_new, a_new
         F_old[load_idx[step]] = 0.0  # clear the four entries of the older vector, then swap
         F_old, F_new = F_new, F_old
-        if field_every and (step + 1) % field_every == 0:
-            field_t.append(t1)
-            field_u.append(u.copy())
-        if energy:
-            energies.append(0.5 * v @ (M @ v) + 0.5 * u @ (K @ u))
-    if si < snaps.size:
-        raise RuntimeError(f"fem: snapshots after t = {steps * dt} s were not reached (a bug)")
-    w_max[node_of], w_min[node_of] = wmax_f, wmin_f
-    return History(snaps, out, w_max, w_min,
-                   np.array(field_t) if field_every else None,
-                   np.array(field_u) if field_every else None,
-                   np.array(energies) if energy else None, steps, beta, gamma)
+    return steps
 
 
 def _initial_acceleration(M, F):

@@ -1,25 +1,58 @@
 """The FE method behind the ``run`` contract: snapshots at the load positions.
 
-Numerics (``[numerics.fem]`` or CLI flags): ``element_size`` h (m), ``dt`` (s) or
-``dt_factor`` (dt = dt_factor h / v), ``mass``, ``foundation``, ``load``, ``beta``,
-``gamma``, ``alpha`` (HHT). Every result reports the h and dt it used.
+Numerics (``[numerics.fem]`` or CLI flags): ``element`` (Hermite or spline), ``element_size``
+h (m), ``dt`` (s) or ``dt_factor`` (dt = dt_factor h / v), ``mass``, ``foundation``, ``load``,
+``beta``, ``gamma``, ``alpha`` (HHT) and ``estimate`` (the same run at 2 dt gives the
+method's own error estimate). Every result reports the h and dt it used.
+
+One set-up (:func:`setup`) serves every caller: the FE run, the frequency comparison,
+the spectrum study and the sweeps' spot checks.
+
+>>> from cases import load
+>>> s = setup(load("case_study_2"), 200.0, {"element_size": 0.5})
+>>> s.h, s.system.K.shape
+(0.5, (798, 798))
 """
 from __future__ import annotations
 
-import time
+from dataclasses import dataclass
 
 import numpy as np
 
-from cases import Case, CaseError, Run, RunResult, load_wavenumber
-from cases import numerics as num
+from cases import Case, CaseError, Method, Option, Solution, default_step_bound, load_wavenumber, resolution
 
 from . import assembly, mesh as meshing, splines
-from .loads import MovingLoad
-from .newmark import integrate
+from .loads import LOAD_KINDS, MovingLoad
+from .newmark import ALPHA_RANGE, hht_parameters, integrate
 
 METHOD = "fem"
-DEFAULTS = {"element": "hermite", "element_size": None, "dt": None, "dt_factor": None, "mass": "consistent",
-            "foundation": "consistent", "load": "consistent", "beta": None, "gamma": None, "alpha": 0.0}
+ELEMENTS = ("hermite", "spline")
+# Default mesh: ELEMENTS_PER_WAVELENGTH elements per shortest excited wavelength, at most
+# MAX_ELEMENT_SIZE (one mesh for every run of a case, so their snapshots share x).
+ELEMENTS_PER_WAVELENGTH = 20
+MAX_ELEMENT_SIZE = 0.25
+# Default step: at most a quarter element of load travel per step, and the shared period bound.
+STEP_ELEMENT_FRACTION = 0.25
+
+OPTIONS = (
+    Option("element", "choice", "hermite", "discretisation: Hermite cubics or C2 cubic B-splines",
+           choices=ELEMENTS),
+    Option("element_size", "float", None, "element size h, m (default: min(0.25, wavelength / 20))",
+           positive=True),
+    Option("dt", "float", None, "time step, s (default: min(h / (4 v), 0.03 / omega_c))", positive=True),
+    Option("dt_factor", "float", None, "time step as a multiple of h / v (instead of dt)", positive=True),
+    Option("mass", "choice", "consistent", "mass matrix", choices=assembly.MASS),
+    Option("foundation", "choice", "consistent", "foundation springs", choices=assembly.FOUNDATION),
+    Option("load", "choice", "consistent", "moving-load vector: shape functions or nearest node",
+           choices=LOAD_KINDS),
+    Option("beta", "float", None, "Newmark beta (default: HHT's (1 - alpha)^2 / 4); needs 2 beta >= gamma",
+           positive=True),
+    Option("gamma", "float", None, "Newmark gamma (default: HHT's 1/2 - alpha); needs gamma >= 1/2",
+           minimum=0.5),
+    Option("alpha", "float", 0.0, "HHT alpha (0: average acceleration)", minimum=ALPHA_RANGE[0],
+           maximum=ALPHA_RANGE[1]),
+    Option("estimate", "bool", True, "own error estimate from the same run at 2 dt (costs half a run)"),
+)
 
 
 def _case_speed(case: Case) -> float:
@@ -29,7 +62,8 @@ def _case_speed(case: Case) -> float:
 def default_element_size(case: Case) -> float:
     """20 elements per shortest relevant wavelength at the case's highest speed, at most 0.25 m
     (one mesh for every run of a case, so their snapshots share x)."""
-    return float(min(0.25, 2 * np.pi / load_wavenumber(case, _case_speed(case)) / 20))
+    wavelength = 2 * np.pi / load_wavenumber(case, _case_speed(case))
+    return float(min(MAX_ELEMENT_SIZE, wavelength / ELEMENTS_PER_WAVELENGTH))
 
 
 def default_time_step(case: Case, v: float, h: float) -> float:
@@ -38,56 +72,102 @@ def default_time_step(case: Case, v: float, h: float) -> float:
     Newmark's period error, not the mesh, dominates (measured on case studies 1 and 2
     against global modes: dt = h/(4v) leaves up to 6 % of the peak, this default 0.2-0.4 %).
     """
-    kappa = load_wavenumber(case, v)
-    omega_c = np.sqrt((case.beam.EI * kappa**4 + max(s.k for s in case.foundation)) / case.beam.mu)
-    return float(min(0.25 * h / v, 0.03 / omega_c))
+    return float(min(STEP_ELEMENT_FRACTION * h / v, default_step_bound(case, v)))
 
 
-def prepare(case: Case, v: float, numerics: dict | None):
-    opts = num.options(numerics, METHOD, DEFAULTS)
-    h = num.positive_float(opts, "element_size", METHOD, default=default_element_size(case))
+def system(case: Case, h: float, element: str = "hermite", mass: str = "consistent",
+           foundation: str = "consistent") -> assembly.System:
+    """The FE matrices of one discretisation (the spline space takes consistent matrices only)."""
+    if element == "spline":
+        if (mass, foundation) != ("consistent", "consistent"):
+            raise CaseError(f"numerics.{METHOD}: the spline element takes consistent mass and foundation")
+        return splines.system(case, h)
+    return assembly.system(case, meshing.build(case, h), mass, foundation, METHOD)
+
+
+@dataclass(frozen=True)
+class Setup:
+    """Everything a run needs, resolved from the options: h, dt, Newmark parameters, matrices."""
+    options: dict
+    h: float
+    dt: float
+    beta: float
+    gamma: float
+    system: assembly.System
+
+    @property
+    def mesh(self) -> meshing.Mesh:
+        return self.system.mesh
+
+    def moving_load(self, case: Case, v: float):
+        """The load vectors of this discretisation."""
+        if self.options["element"] == "spline":
+            return splines.SplineLoad(case, self.system, v)
+        return MovingLoad(case, self.mesh, self.system.free, v, self.options["load"])
+
+
+def setup(case: Case, v: float, options: dict | None = None) -> Setup:
+    """Validated options -> the discretisation and time step of one run at speed v."""
+    opts = FiniteElements().check_options(options)
+    h = opts["element_size"] or default_element_size(case)
     if opts["dt_factor"] is not None:
-        dt_default = num.positive_float(opts, "dt_factor", METHOD) * h / v
+        dt = opts["dt"] or opts["dt_factor"] * h / v
     else:
-        dt_default = default_time_step(case, v, h)
-    dt = num.positive_float(opts, "dt", METHOD, default=dt_default)
-    for key, allowed in (("element", ("hermite", "spline")), ("mass", ("consistent", "lumped")),
-                         ("foundation", ("consistent", "nodal")), ("load", ("consistent", "nodal"))):
-        num.choice(opts, key, METHOD, allowed)
-    if opts["element"] == "spline":
-        if (opts["mass"], opts["foundation"], opts["load"]) != ("consistent",) * 3:
-            raise CaseError(f"numerics.{METHOD}: the spline element takes consistent mass, foundation and load")
-        sysm = splines.system(case, h)
-        return opts, h, dt, sysm.mesh, sysm
-    mesh = meshing.build(case, h)
-    sysm = assembly.system(case, mesh, opts["mass"], opts["foundation"], METHOD)
-    return opts, h, dt, mesh, sysm
+        dt = opts["dt"] or default_time_step(case, v, h)
+    if opts["element"] == "spline" and opts["load"] != "consistent":
+        raise CaseError(f"numerics.{METHOD}.load: the spline element takes the consistent load, "
+                        f"got {opts['load']!r}")
+    beta, gamma = hht_parameters(opts["alpha"], opts["beta"], opts["gamma"])
+    if 2 * beta < gamma:
+        which = "beta" if opts["beta"] is not None else "gamma"
+        raise CaseError(f"numerics.{METHOD}.{which}: Newmark needs 2 beta >= gamma for unconditional "
+                        f"stability, got beta = {beta:g}, gamma = {gamma:g}")
+    return Setup(opts, h, dt, beta, gamma, system(case, h, opts["element"], opts["mass"], opts["foundation"]))
 
 
-def solve(case: Case, run: Run, numerics: dict | None = None) -> RunResult:
-    t0 = time.perf_counter()
-    if run.v <= 0:
-        raise CaseError(f"{METHOD}: v must be positive, got {run.v!r}")
-    opts, h, dt, mesh, sysm = prepare(case, run.v, numerics)
-    load = splines.SplineLoad(case, sysm, run.v) if opts["element"] == "spline" else \
-        MovingLoad(case, mesh, sysm.free, run.v, opts["load"])
-    times = np.array([case.time_at(p, run.v) for p in run.positions])
-    hist = integrate(sysm, load, dt, float(times.max()) if times.size else 0.0, times,
-                     beta=opts["beta"], gamma=opts["gamma"], alpha=opts["alpha"])
+def _snapshots(s: Setup, case: Case, v: float, dt: float, times: np.ndarray):
+    """w and w' at the nodes (mesh.x) at each time, and the number of steps."""
+    sysm = s.system
+    hist = integrate(sysm, s.moving_load(case, v), dt, float(times.max()) if times.size else 0.0, times,
+                     beta=s.beta, gamma=s.gamma, alpha=s.options["alpha"])
     order = np.argsort(times, kind="stable")
     if sysm.observe is not None:
         u = np.zeros((times.size, sysm.free.size))
         u[order] = hist.u
-        w, slopes = (sysm.observe @ u.T).T, (sysm.observe_slope @ u.T).T
-    else:
-        full = np.zeros((times.size, mesh.n_dofs))
-        full[np.ix_(order, sysm.free)] = hist.u
-        w, slopes = full[:, 0::2], full[:, 1::2]
-    return RunResult(method=METHOD, v=run.v, x=case.from_left(mesh.x), positions=np.asarray(run.positions),
-                     w=w, runtime_s=time.perf_counter() - t0,
-                     numerics={"element_size": float(mesh.h.max()), "dt": dt, "steps": hist.steps,
-                               "dofs": int(sysm.free.size), "mass": opts["mass"],
-                               "foundation": opts["foundation"], "load": opts["load"],
-                               "beta": hist.beta, "gamma": hist.gamma, "alpha": opts["alpha"],
-                               "element": opts["element"]},
-                     extra={"slopes": slopes})
+        return (sysm.observe @ u.T).T, (sysm.observe_slope @ u.T).T, hist.steps
+    full = np.zeros((times.size, s.mesh.n_dofs))
+    full[np.ix_(order, sysm.free)] = hist.u
+    return full[:, 0::2], full[:, 1::2], hist.steps
+
+
+class FiniteElements(Method):
+    name = METHOD
+    summary = ("Hermite-cubic (or C2 spline) FE, consistent or lumped mass, consistent or nodal "
+               "foundation, Newmark / HHT, moving load consistent or node to node")
+    style = dict(color="tab:red", lw=1.0, ls=":")
+    analytic = False
+    damping = frozenset({"none", "viscous", "rayleigh"})
+    options = OPTIONS
+
+    def _solve(self, case, run, options, times):
+        s = setup(case, run.v, options)
+        w, slopes, steps = _snapshots(s, case, run.v, s.dt, times)
+        change = None
+        if s.options["estimate"]:
+            # Newmark is second order in dt: the same run at 2 dt differs by about 3 times the
+            # step error of this one, a conservative estimate that also carries the mesh's
+            # share of the dispersion error seen through the time step
+            coarse, _, _ = _snapshots(s, case, run.v, 2 * s.dt, times)
+            peak = np.abs(w).max()
+            change = float(np.abs(w - coarse).max() / peak) if peak > 0 else 0.0
+        warned = resolution.element_size(case, run.v, float(s.mesh.h.max()), METHOD) + \
+            resolution.time_step(case, run.v, s.dt, METHOD)
+        return Solution(x=s.mesh.x, w=w, convergence=change, warnings=warned, extra={"slopes": slopes},
+                        numerics={"element_size": float(s.mesh.h.max()), "dt": s.dt, "steps": steps,
+                                  "dofs": int(s.system.free.size), "mass": s.options["mass"],
+                                  "foundation": s.options["foundation"], "load": s.options["load"],
+                                  "beta": s.beta, "gamma": s.gamma, "alpha": s.options["alpha"],
+                                  "element": s.options["element"]})
+
+
+solve = FiniteElements().solve

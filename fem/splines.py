@@ -19,9 +19,10 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.interpolate import BSpline
 
-from cases import Case, CaseError
+from cases import Case, free_dofs
 
-from .assembly import System
+from . import mesh as meshing
+from .assembly import System, damping
 from .mesh import Mesh
 
 
@@ -50,16 +51,7 @@ def _derivative_matrix(space: SplineSpace, x, derivative):
 
 def space(case: Case, h: float, degree: int = 3) -> SplineSpace:
     """Elements of size at most h on each segment (a break at every stiffness change)."""
-    if not (np.isfinite(h) and h > 0):
-        raise CaseError(f"numerics.fem.element_size: must be a positive number, got {h!r}")
-    breaks = [0.0]
-    x0 = 0.0
-    for s in case.foundation:
-        n = max(1, int(np.ceil(s.length / h - 1e-9)))
-        breaks += list(x0 + s.length * np.arange(1, n + 1) / n)
-        x0 += s.length
-    breaks = np.array(breaks)
-    breaks[-1] = case.length
+    breaks, _, _ = meshing.breaks(case, h)
     knots = np.concatenate([np.full(degree, breaks[0]), breaks, np.full(degree, breaks[-1])])
     return SplineSpace(knots, degree, breaks)
 
@@ -71,27 +63,17 @@ def system(case: Case, h: float, degree: int = 3, gauss: int | None = None) -> S
     a, b = sp_.breaks[:-1], sp_.breaks[1:]
     xq = ((a + b)[:, None] / 2 + (b - a)[:, None] / 2 * g[None, :]).ravel()
     wq = ((b - a)[:, None] / 2 * wg[None, :]).ravel()
-    seg = np.clip(np.searchsorted(case.edges, xq, side="right") - 1, 0, len(case.foundation) - 1)
-    kq = np.array([s.k for s in case.foundation])[seg]
+    kq = case.stiffnesses[case.segments_at(xq)]
     B0 = sp_.evaluate(xq)
     B2 = sp.csr_matrix(_derivative_matrix(sp_, xq, 2))
     W = sp.diags(wq)
     Kb = (B2.T @ W @ B2) * case.beam.EI
     Kf = B0.T @ sp.diags(wq * kq) @ B0
     M = (B0.T @ W @ B0) * case.beam.mu
-    d = case.damping
-    if d.kind == "none":
-        C = None
-    elif d.kind == "viscous":
-        C = M * (d.c / case.beam.mu)
-    elif d.kind == "rayleigh":
-        C = d.alpha * M + d.beta * (Kb + Kf)
-    else:
-        raise CaseError(f"fem: damping kind {d.kind!r} cannot be represented (use c or alpha/beta)")
+    C = damping(case, M, Kb + Kf, lambda c: M * (c / case.beam.mu))
     n = sp_.size
-    fixed = {"pinned": [0], "clamped": [0, 1], "free": []}
-    drop = set(fixed[case.supports.left]) | {n - 1 - i for i in fixed[case.supports.right]}
-    free = np.array([i for i in range(n) if i not in drop])
+    # the spline's end control points: w on the outermost, the slope set by the next one in
+    free = free_dofs(n, (case.supports.left, case.supports.right), right=(n - 1, n - 2))
 
     def pick(A):
         return None if A is None else sp.csr_matrix(A)[free][:, free].tocsr()
@@ -100,10 +82,8 @@ def system(case: Case, h: float, degree: int = 3, gauss: int | None = None) -> S
                 segment=np.zeros(sp_.breaks.size - 1, int))
     observe = sp_.evaluate(sp_.breaks)[:, free].tocsr()
     slope = sp.csr_matrix(_derivative_matrix(sp_, sp_.breaks, 1))[:, free].tocsr()
-    out = System(mesh, pick(Kb + Kf), pick(M), pick(C), free, {"element": "spline", "degree": degree},
-                 observe, slope)
-    out.space = sp_
-    return out
+    return System(mesh, pick(Kb + Kf), pick(M), pick(C), free, {"element": "spline", "degree": degree},
+                  observe, slope, sp_)
 
 
 class SplineLoad:

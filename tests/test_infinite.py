@@ -15,7 +15,7 @@ BEAM = cases.Beam(E=210e9, I=6110e-8, mu=119.87)
 def test_equal_stiffness_is_the_steady_state():
     x = np.linspace(-100, 100, 801)
     t = np.array([-0.2, 0.0, 0.13])
-    w = infinite.response(EI, MU, 854e3, 854e3, 2e3, 150.0, P, x, t)
+    w = infinite.response(BEAM, 854e3, 854e3, 2e3, 150.0, P, x, t)
     ref = np.array([steady_state.deflection(BEAM, 854e3, 150.0, 2e3, P, x - 150.0 * ti) for ti in t])
     assert np.max(np.abs(w - ref)) <= 1e-6 * np.abs(ref).max()
 
@@ -28,8 +28,8 @@ def test_the_frequency_grid_resolves_the_moving_load_itself(k, v, c):
     summed 4x further out than the method needs for the radiation, which decays as omega^-8.)"""
     x = np.linspace(-60, 60, 241)
     t = np.array([-0.1, 0.0, 0.2])
-    omega, _, _ = infinite.frequency_grid(EI, MU, k, k, c, v, t)
-    omega, eta, d_omega = infinite.frequency_grid(EI, MU, k, k, c, v, t, omega_max=4 * omega[-1])
+    omega, _, _ = infinite.frequency_grid(BEAM, k, k, c, v, t)
+    omega, eta, d_omega = infinite.frequency_grid(BEAM, k, k, c, v, t, omega_max=4 * omega[-1])
     Om = omega - 1j * eta
     A = P / (v * (EI * (Om / v) ** 4 - MU * Om**2 + k + 1j * c * Om))
     for ti in t:
@@ -42,7 +42,7 @@ def test_far_from_the_junction_is_the_local_steady_state():
     v, c = 300.0, 2e4
     t = np.array([-0.5, 0.5])  # load 150 m before / after the junction
     x = np.array([-160.0, -150.0, -140.0, 140.0, 150.0, 160.0])
-    w = infinite.response(EI, MU, 20e6, 40e6, c, v, P, x, t)
+    w = infinite.response(BEAM, 20e6, 40e6, c, v, P, x, t)
     for i, ti in enumerate(t):
         side = x < 0 if ti < 0 else x > 0
         k = 20e6 if ti < 0 else 40e6
@@ -53,13 +53,13 @@ def test_far_from_the_junction_is_the_local_steady_state():
 def test_frequency_grid_converged():
     x = np.linspace(-150, 150, 601)
     t = np.array([-1.0, 7.0, 60.0]) / 188.65
-    base = infinite.response(EI, MU, 427e3, 854e3, 0.0, 188.65, P, x, t)
+    base = infinite.response(BEAM, 427e3, 854e3, 0.0, 188.65, P, x, t)
     beta = (427e3 / (4 * EI)) ** 0.25
     T = 3.0 * (t.max() - (t.min() - 40 / (beta * 188.65)))
-    finer = infinite.response(EI, MU, 427e3, 854e3, 0.0, 188.65, P, x, t, T=2 * T)
+    finer = infinite.response(BEAM, 427e3, 854e3, 0.0, 188.65, P, x, t, T=2 * T)
     assert np.max(np.abs(finer - base)) <= 1e-4 * np.abs(base).max()
-    omega, _, _ = infinite.frequency_grid(EI, MU, 427e3, 854e3, 0.0, 188.65, t)
-    wider = infinite.response(EI, MU, 427e3, 854e3, 0.0, 188.65, P, x, t, omega_max=2 * omega[-1])
+    omega, _, _ = infinite.frequency_grid(BEAM, 427e3, 854e3, 0.0, 188.65, t)
+    wider = infinite.response(BEAM, 427e3, 854e3, 0.0, 188.65, P, x, t, omega_max=2 * omega[-1])
     assert np.max(np.abs(wider - base)) <= 1e-6 * np.abs(base).max()
 
 
@@ -79,8 +79,8 @@ def test_equals_a_long_damped_finite_beam_near_the_junction(k1, k2, v, c):
 def test_undamped_limit_is_continuous():
     x = np.linspace(-100, 100, 401)
     t = np.array([0.02])
-    w0 = infinite.response(EI, MU, 427e3, 854e3, 0.0, 150.0, P, x, t)
-    gaps = np.array([np.abs(infinite.response(EI, MU, 427e3, 854e3, c, 150.0, P, x, t) - w0).max()
+    w0 = infinite.response(BEAM, 427e3, 854e3, 0.0, 150.0, P, x, t)
+    gaps = np.array([np.abs(infinite.response(BEAM, 427e3, 854e3, c, 150.0, P, x, t) - w0).max()
                      for c in (1e3, 1e2, 10.0, 1.0)])
     assert np.all(gaps[:-1] / gaps[1:] > 8.0)  # linear in c: the c -> 0+ limit is the c = 0 result
     assert gaps[-1] <= 1e-3 * np.abs(w0).max()

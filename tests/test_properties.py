@@ -29,9 +29,7 @@ def mirror(d):
 
 
 def modes_of(case, n):
-    ms = global_modes.find(case, n).modes
-    ms.a = modal.modal_damping(case, ms.omega2, "test")
-    return ms
+    return global_modes.damped_modes(case, n)[1]
 
 
 @given(case_dicts(segments=st.integers(1, 3), lengths=st.floats(10.0, 60.0)))

@@ -1,0 +1,68 @@
+"""Settings that run but cannot resolve the problem: the shared checks behind every warning.
+
+All of them measure against the shortest wavelength a moving load excites,
+lambda = 2 pi / kappa with kappa from :func:`cases.model.load_wavenumber`. Each check
+returns a tuple of messages (empty when the setting resolves the problem); the method
+records them in ``RunResult.warnings`` and the CLI prints them on stderr.
+
+>>> from cases import load
+>>> case = load("case_study_2")
+>>> time_step(case, 200.0, 1.0, "fem")[0][:38]
+'fem: dt = 1 s moves the load 200 m a s'
+>>> time_step(case, 200.0, 1e-5, "fem")
+()
+"""
+from __future__ import annotations
+
+import math
+
+from .model import Case, load_wavenumber
+
+# A step must not move the load more than this fraction of the shortest excited wavelength:
+# at a quarter wavelength a step samples the load's own deflection bowl with four points.
+STEP_TRAVEL_FRACTION = 0.25
+# Fewest steps over the passage before dt is "comparable to the passage".
+PASSAGE_STEPS = 20
+# An element must not be longer than this fraction of the shortest excited wavelength
+# (Hermite cubics: about 1 % frequency error at four elements a wavelength).
+ELEMENT_FRACTION = 0.25
+# Modes must reach at least this multiple of the load wavenumber: mode j has wavenumber
+# about j pi / length, and the quasi-static correction needs the load's own band resolved.
+MODE_WAVENUMBER_FACTOR = 2.0
+
+
+def shortest_wavelength(case: Case, v: float) -> float:
+    """2 pi / kappa, m: the shortest wavelength the moving load excites."""
+    return 2.0 * math.pi / load_wavenumber(case, v)
+
+
+def time_step(case: Case, v: float, dt: float, method: str) -> tuple[str, ...]:
+    out = []
+    lam = shortest_wavelength(case, v)
+    if v * dt > STEP_TRAVEL_FRACTION * lam:
+        out.append(f"{method}: dt = {dt:g} s moves the load {v * dt:.3g} m a step, more than "
+                   f"{STEP_TRAVEL_FRACTION:g} of the shortest excited wavelength {lam:.3g} m: the "
+                   "deflection cannot be resolved in time")
+    passage = case.length / v
+    if dt * PASSAGE_STEPS > passage:
+        out.append(f"{method}: dt = {dt:g} s is comparable to the passage ({passage:.3g} s, "
+                   f"{passage / dt:.3g} steps; at least {PASSAGE_STEPS} needed)")
+    return tuple(out)
+
+
+def element_size(case: Case, v: float, h: float, method: str) -> tuple[str, ...]:
+    lam = shortest_wavelength(case, v)
+    if h > ELEMENT_FRACTION * lam:
+        return (f"{method}: elements of {h:.3g} m are longer than {ELEMENT_FRACTION:g} of the shortest "
+                f"excited wavelength {lam:.3g} m: the deflection cannot be resolved in space",)
+    return ()
+
+
+def modes(case: Case, v: float, count: int, length: float, method: str) -> tuple[str, ...]:
+    """``count`` modes on a beam (or half) of ``length`` against the load wavenumber."""
+    need = math.ceil(MODE_WAVENUMBER_FACTOR * load_wavenumber(case, v) * length / math.pi)
+    if count < need:
+        return (f"{method}: {count} modes reach a wavenumber of about {count * math.pi / length:.3g} 1/m, "
+                f"below {MODE_WAVENUMBER_FACTOR:g} x the load's {load_wavenumber(case, v):.3g} 1/m: "
+                f"at least {need} modes are needed to resolve the deflection",)
+    return ()

@@ -1,0 +1,61 @@
+"""A sweep on disk: the resumable JSONL log (one line a velocity, appended and fsynced as each
+finishes; a line cut by an interruption is recomputed) and the atomic CSV, figure and
+findings."""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+from pathlib import Path
+
+from cases import Case
+
+from .. import figures
+from ..io import write_atomic, write_json
+from .compute import KEYS
+from .findings import findings
+
+LOG = "sweep.jsonl"
+# Velocities are keys of the log: rounded so that a re-read float matches its linspace value.
+V_DIGITS = 9
+
+
+def key(v: float) -> float:
+    return round(float(v), V_DIGITS)
+
+
+def read(path: Path) -> dict:
+    """The finished rows of a log, by velocity key."""
+    done = {}
+    if path.exists():
+        for line in path.read_text().splitlines():
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError:
+                continue  # a line cut by an interruption: recomputed
+            done[key(row["v"])] = row
+    return done
+
+
+def append(fh, row: dict) -> None:
+    """One finished row, on disk before the next one starts."""
+    fh.write(json.dumps(row) + "\n")
+    fh.flush()
+    os.fsync(fh.fileno())
+
+
+def write_outputs(case: Case, rows: list[dict], out: Path, spot: list | None = None) -> dict:
+    folder = Path(out) / case.name
+    cols = ["v"] + list(KEYS) + [f"ss_{p}_{d}" for p in ("soft", "strong") for d in ("down", "up")]
+    buf = io.StringIO()
+    writer = csv.writer(buf)
+    writer.writerow([c + (" (m/s)" if c == "v" else " (m)") for c in cols])
+    for r in rows:
+        writer.writerow([r[c] if r[c] is not None else "" for c in cols])
+    write_atomic(folder / "sweep.csv", buf.getvalue())
+    found = findings(case, rows)
+    found["spot_checks"] = spot or []
+    figures.sweep(folder / "sweep.png", case, rows)
+    write_json(folder / "findings.json", found)
+    return found

@@ -1,0 +1,74 @@
+"""What a Newmark run records, one observer per concept (:func:`fem.newmark.march` calls
+``step(t1, dt, u, v, u_new, v_new)`` after every step, t1 the step's end)."""
+from __future__ import annotations
+
+import numpy as np
+
+from .assembly import System
+
+# A snapshot time within this fraction of a step after a step's end belongs to that step.
+SNAPSHOT_SLACK = 1e-6
+
+
+class Snapshots:
+    """The free-DOF vector at given times, from the cubic Hermite interpolant of the
+    displacement/velocity pair at the two ends of the step (fourth order, well inside
+    Newmark's second-order error)."""
+
+    def __init__(self, times, n_free: int):
+        self.times = np.sort(np.asarray(times, float))
+        self.u = np.zeros((self.times.size, n_free))
+        self._next = 0
+
+    @property
+    def complete(self) -> bool:
+        return self._next >= self.times.size
+
+    def step(self, t1, dt, u, v, u_new, v_new):
+        t0 = t1 - dt
+        while self._next < self.times.size and self.times[self._next] <= t1 + SNAPSHOT_SLACK * dt:
+            s = min(max((self.times[self._next] - t0) / dt, 0.0), 1.0)
+            h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+            h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+            self.u[self._next] = h00 * u + h10 * dt * v + h01 * u_new + h11 * dt * v_new
+            self._next += 1
+
+
+class Envelope:
+    """The running maximum and minimum of w at every node (mesh.x) over the steps."""
+
+    def __init__(self, sysm: System):
+        self.observe = sysm.observe
+        self.n_nodes = sysm.mesh.x.size
+        if self.observe is None:  # Hermite: w is a DOF at every node
+            self.wdofs = np.flatnonzero(sysm.free % 2 == 0)
+            self.node_of = sysm.free[self.wdofs] // 2
+        else:
+            self.node_of = np.arange(self.n_nodes)
+        self.w_max = np.zeros(self.node_of.size)
+        self.w_min = np.zeros(self.node_of.size)
+
+    def step(self, t1, dt, u, v, u_new, v_new):
+        w_now = u_new[self.wdofs] if self.observe is None else self.observe @ u_new
+        np.maximum(self.w_max, w_now, out=self.w_max)
+        np.minimum(self.w_min, w_now, out=self.w_min)
+
+    def nodal(self):
+        """(w_max, w_min) at every node; constrained nodes keep 0."""
+        w_max, w_min = np.zeros(self.n_nodes), np.zeros(self.n_nodes)
+        w_max[self.node_of], w_min[self.node_of] = self.w_max, self.w_min
+        return w_max, w_min
+
+
+class Energy:
+    """The discrete energy 1/2 v'Mv + 1/2 u'Ku after every step."""
+
+    def __init__(self, sysm: System):
+        self.M, self.K = sysm.M, sysm.K
+        self._values = []
+
+    def step(self, t1, dt, u, v, u_new, v_new):
+        self._values.append(0.5 * v_new @ (self.M @ v_new) + 0.5 * u_new @ (self.K @ u_new))
+
+    def values(self) -> np.ndarray:
+        return np.array(self._values)
