@@ -20,8 +20,9 @@ and over-damped modes, and never forms a large exponential. The same functions
 give the free vibration after the load has left (:func:`free`).
 
 >>> import numpy as np
->>> q, dq = forced(1j, 0.0, 0.0, 1.0, np.pi)   # resonance: q = (sin t - t cos t)/2 + i(...)
->>> round(q.real, 12) == round(0.5 * np.pi, 12)
+>>> q, dq = forced(1j, 0.0, 0.0, 1.0, np.pi)   # resonance, q'' + q = exp(i t):
+>>> t = np.pi                                  # Re q = t sin t / 2, Im q = (sin t - t cos t) / 2
+>>> bool(abs(q.real - t * np.sin(t) / 2) < 1e-12 and abs(q.imag - (np.sin(t) - t * np.cos(t)) / 2) < 1e-12)
 True
 """
 from __future__ import annotations

@@ -12,7 +12,7 @@ so 5000 and more modes stay finite and accurate.
 >>> from cases import load
 >>> case = load("homogeneous_pinned")
 >>> lam, _ = roots(("pinned", "pinned"), 3)
->>> [round(v / 3.141592653589793, 12) for v in lam]
+>>> [round(float(v) / 3.141592653589793, 12) for v in lam]
 [1.0, 2.0, 3.0]
 """
 from __future__ import annotations

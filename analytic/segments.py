@@ -19,11 +19,8 @@ virtual work of the element, (EI w'''(0), -EI w''(0), -EI w'''(l), EI w''(l)) in
 units of EI / l^3 (the static limit is the Hermite beam stiffness).
 
 >>> import numpy as np
->>> np.round(stiffness(np.array([0.0]))[0])      # static beam element, EI/l^3 units
-array([[12.,  6., -12.,  6.],
-       [ 6.,  4., -6.,  2.],
-       [-12., -6., 12., -6.],
-       [ 6.,  2., -6.,  4.]])
+>>> np.round(stiffness(np.array([0.0]))[0]).tolist()      # static beam element, EI/l^3 units
+[[12.0, 6.0, -12.0, 6.0], [6.0, 4.0, -6.0, 2.0], [-12.0, -6.0, 12.0, -6.0], [6.0, 2.0, -6.0, 4.0]]
 """
 from __future__ import annotations
 

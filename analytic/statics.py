@@ -14,7 +14,7 @@ v -> 0 reference.
 >>> case = load("homogeneous_pinned")
 >>> w = green(case, np.array([100.0]), np.array([100.0]))[0, 0]   # unit force at midspan
 >>> beta = (20e6 / (4 * case.beam.EI)) ** 0.25
->>> round(w / (beta / (2 * 20e6)), 9)     # long beam: Hetenyi's P beta / (2k)
+>>> round(float(w / (beta / (2 * 20e6))), 9)     # long beam: Hetenyi's P beta / (2k)
 1.0
 """
 from __future__ import annotations

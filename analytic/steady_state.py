@@ -17,7 +17,7 @@ limit c -> 0+) is asked for explicitly.
 >>> from cases import Beam
 >>> beam = Beam(E=210e9, I=6110e-8, mu=119.87)
 >>> w0 = deflection(beam, 20e6, 0.0, 0.0, 1.0, [0.0])[0]   # static: P beta / (2 k)
->>> round(w0 / ((20e6 / (4 * beam.EI)) ** 0.25 / (2 * 20e6)), 12)
+>>> round(float(w0 / ((20e6 / (4 * beam.EI)) ** 0.25 / (2 * 20e6))), 12)
 1.0
 """
 from __future__ import annotations

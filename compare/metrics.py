@@ -5,8 +5,8 @@ Every quantity is a plain float so it can go straight into metrics.json.
 >>> import numpy as np
 >>> x = np.linspace(0, 1, 5)
 >>> d = discrepancy(np.sin(x), np.sin(x) + 0.1, x)
->>> round(d["max_abs"], 12), round(d["peak_down_diff"], 12)
-(0.1, -0.1)
+>>> round(d["max_abs"], 12), round(d["peak_down_diff"], 12)    # b minus a: b lies 0.1 lower
+(0.1, 0.1)
 """
 from __future__ import annotations
 

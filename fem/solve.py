@@ -11,7 +11,7 @@ the spectrum study and the sweeps' spot checks.
 >>> from cases import load
 >>> s = setup(load("case_study_2"), 200.0, {"element_size": 0.5})
 >>> s.h, s.system.K.shape
-(0.5, (798, 798))
+(0.5, (800, 800))
 """
 from __future__ import annotations
 

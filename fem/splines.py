@@ -8,7 +8,7 @@ two). Matrices are scipy.sparse, half-bandwidth p.
 
 >>> from cases import load
 >>> s = system(load("homogeneous_pinned"), 1.0)
->>> s.K.shape[0] == s.basis.shape[1] - 2
+>>> s.K.shape[0] == s.space.size - 2     # pinned ends fix the two end control points
 True
 """
 from __future__ import annotations

@@ -2,9 +2,9 @@
 
 >>> from cases import load
 >>> case = load("homogeneous_pinned")
->>> x, w = deflection(case, 100.0, 0.5)
+>>> x, w = deflection(case, 100.0, 0.25)
 >>> beta = (20e6 / (4 * case.beam.EI)) ** 0.25
->>> abs(w[x == 100.0][0] / (case.load.P * beta / (2 * 20e6)) - 1) < 1e-4
+>>> bool(abs(w[x == 100.0][0] / (case.load.P * beta / (2 * 20e6)) - 1) < 1e-5)   # Hetenyi
 True
 """
 from __future__ import annotations
