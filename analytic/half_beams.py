@@ -29,6 +29,9 @@ MODE_FACTOR = 6.0  # per half, on the longer half: the global modes' rule
 TOP_MODE_STEP = 0.5
 # At least this many steps over the passage (found by the property tests on short beams).
 PASSAGE_STEPS = 2000
+# The error estimate of the extrapolated field: this many times the change between the
+# Richardson values at (dt, 2 dt) and (2 dt, 4 dt) (about 3 times its second-order remainder).
+RICHARDSON_SAFETY = 2.0
 
 __all__ = ["METHOD", "HalfBeams", "Half", "Joint", "build_half", "default_modes", "default_time_step",
            "field", "integrate", "pinned_free_roots", "solve"]
@@ -111,24 +114,35 @@ class HalfBeams(Method):
         forces, static, extrapolate = options["forces"], options["static_correction"], options["extrapolate"]
         x = np.linspace(0.0, case.length, options["points"])
         halves = [build_half(case, side, count) for side in ("left", "right")]
-        w = None
-        for step in ((2 * dt, dt) if extrapolate else (dt,)):
-            joint = integrate(case, halves, run.v, step, times, forces, static)
-            w_prev, w = w, field(case, halves, joint, run.v, x, static)
-        peak = np.abs(w).max()
-        change = None
-        if extrapolate:
-            # the time-step error of the first-order scheme: Richardson's correction, reported
-            # as the method's own (conservative) error estimate
-            change = float(np.abs(w - w_prev).max() / peak) if peak > 0 else 0.0
-            w = 2 * w - w_prev if forces == "constant" else w
+        levels = (4 * dt, 2 * dt, dt) if extrapolate else (dt,)
+        joints = {step: integrate(case, halves, run.v, step, times, forces, static) for step in levels}
+        w = {step: field(case, halves, joint, run.v, x, static) for step, joint in joints.items()}
+        w, change = _extrapolated(w, dt, forces) if extrapolate else (w[dt], None)
         longest = max(s.length for s in case.foundation)
         warned = resolution.modes(case, run.v, count, longest, METHOD) + \
             resolution.time_step(case, run.v, dt, METHOD)
         return Solution(x=x, w=w, convergence=change, warnings=warned,
-                        numerics={"modes": count, "dt": dt, "steps": joint.steps, "forces": forces,
+                        numerics={"modes": count, "dt": dt, "steps": joints[dt].steps, "forces": forces,
                                   "static_correction": static, "extrapolate": extrapolate,
                                   "points": options["points"]})
+
+
+def _extrapolated(w: dict, dt: float, forces: str):
+    """Richardson in dt and its error estimate, from the fields at 4 dt, 2 dt and dt.
+
+    The held (``constant``) junction forces are first order: R = 2 w(dt) - w(2 dt) removes the
+    O(dt) term; the same at (2 dt, 4 dt) gives R', and the remainder of R is about |R - R'| / 3
+    for a second-order remainder. The estimate is RICHARDSON_SAFETY |R - R'|, as a fraction of
+    the peak: it measures the time step only (the half modes' truncation cancels between
+    levels; it is bounded by the mode count rule, see ``default_modes``). The ``linear`` forces
+    are not extrapolated; their estimate is |w(dt) - w(2 dt)|.
+    """
+    w1, w2, w4 = w[dt], w[2 * dt], w[4 * dt]
+    peak = np.abs(w1).max()
+    if forces != "constant":
+        return w1, (float(np.abs(w1 - w2).max() / peak) if peak > 0 else 0.0)
+    r1, r2 = 2 * w1 - w2, 2 * w2 - w4
+    return r1, (float(RICHARDSON_SAFETY * np.abs(r1 - r2).max() / peak) if peak > 0 else 0.0)
 
 
 solve = HalfBeams().solve

@@ -17,6 +17,11 @@ from cases import Case, CaseError
 
 from . import duhamel, statics
 
+# Elements of the complex temporaries (modes x terms x points or times) evaluated at once:
+# 2e6 / 4e6 complex numbers are 32 / 64 MB, far below memory and large enough to vectorise.
+SHAPE_CHUNK = 2e6
+COORDINATE_CHUNK = 4e6
+
 
 @dataclass(frozen=True)
 class SegmentTerms:
@@ -56,7 +61,7 @@ class ModeSet:
                 continue
             cols = np.flatnonzero(inside)
             coef = seg.c * seg.rho**derivative
-            step = max(1, int(2e6 // max(1, coef.size)))  # bound the (N, m, points) temporary
+            step = max(1, int(SHAPE_CHUNK // max(1, coef.size)))  # bound the (N, m, points) temporary
             for lo in range(0, cols.size, step):
                 sel = cols[lo:lo + step]
                 phase = seg.rho[:, :, None] * ((x[sel] - seg.x0)[None, None, :] - seg.anchor[:, :, None])
@@ -151,7 +156,7 @@ def coordinates(modes: ModeSet, case: Case, v: float, times) -> np.ndarray:
         tau = times - t_in
         on = (tau >= 0) & (tau <= span)
         if on.any():
-            chunk = max(1, int(4e6 // max(1, N * seg.c.shape[1])))
+            chunk = max(1, int(COORDINATE_CHUNK // max(1, N * seg.c.shape[1])))
             idx = np.flatnonzero(on)
             for lo in range(0, idx.size, chunk):
                 sel = idx[lo:lo + chunk]
@@ -172,6 +177,13 @@ def load_position(case: Case, v: float, times) -> tuple[np.ndarray, np.ndarray]:
     return case.load_start + case.load.direction * v * times, on
 
 
+# The truncation estimate compares the series at N, N/2 and N/4 modes: with an error ~ N^-p,
+# err(N) ~ |w_N - w_N/2| / (2^p - 1), p from the ratio of the two differences (at least
+# MIN_ORDER, where the series is not yet converging), times TRUNCATION_SAFETY.
+MIN_ORDER = 1.0
+TRUNCATION_SAFETY = 2.0
+
+
 def field(modes: ModeSet, case: Case, v: float, x, times, static: bool = True,
           estimate: bool = False):
     """w(x, t), (len(times), len(x)), by eqs (4), (8), with the quasi-static correction.
@@ -180,28 +192,37 @@ def field(modes: ModeSet, case: Case, v: float, x, times, static: bool = True,
     deflection of the whole beam (:func:`analytic.statics.green`) under the load's current
     position: w = sum_N phi q + P (G(x, x_P) - sum_N phi(x) phi(x_P) / omega^2), so the
     truncation error at the load falls from O(N^-3) to the dynamic remainder. With
-    ``estimate`` also returns the change from dropping the upper half of the modes, as a
-    fraction of the peak |w| (the method's own convergence estimate).
+    ``estimate`` also returns the method's own estimate of its truncation error as a
+    fraction of the peak |w| (:func:`truncation_estimate` on the series cut at N, N/2, N/4).
     """
     x = np.asarray(x, float)
     phi = modes.shapes(x)
     q = coordinates(modes, case, v, times)
-    w = q.T @ phi
-    half = max(1, modes.count // 2)
-    w_half = q[:half].T @ phi[:half] if estimate else None
+    counts = [modes.count, max(1, modes.count // 2), max(1, modes.count // 4)] if estimate else [modes.count]
+    w = [q[:n].T @ phi[:n] for n in counts]
     if static:
         xp, on = load_position(case, v, times)
         if on.any():
             P = case.load.P
             phi_p = modes.shapes(xp[on]) / modes.omega2[:, None]  # (N, T_on)
             G = P * statics.green(case, xp[on], x)
-            w[on] += G - P * (phi_p.T @ phi)
-            if estimate:
-                w_half[on] += G - P * (phi_p[:half].T @ phi[:half])
+            for wn, n in zip(w, counts):
+                wn[on] += G - P * (phi_p[:n].T @ phi[:n])
     if not estimate:
-        return w
-    peak = np.max(np.abs(w)) if w.size else 0.0
-    return w, (float(np.max(np.abs(w - w_half)) / peak) if peak > 0 else 0.0)
+        return w[0]
+    return w[0], truncation_estimate(*w)
+
+
+def truncation_estimate(w_full, w_half, w_quarter) -> float:
+    """The error of w_full as a fraction of its peak, from the series at N, N/2 and N/4 modes."""
+    peak = np.max(np.abs(w_full)) if w_full.size else 0.0
+    if peak == 0:
+        return 0.0
+    d1, d2 = np.max(np.abs(w_full - w_half)), np.max(np.abs(w_half - w_quarter))
+    if d1 == 0:
+        return 0.0
+    order = max(MIN_ORDER, np.log2(d2 / d1)) if d2 > 0 else MIN_ORDER
+    return float(TRUNCATION_SAFETY * d1 / (2.0**order - 1.0) / peak)
 
 
 def deflection(modes: ModeSet, case: Case, v: float, x, times) -> np.ndarray:
