@@ -92,7 +92,10 @@ def modes(case: Case, n: int, method: str = METHOD) -> modal.ModeSet:
         if family == "fc":  # mirror of the left-clamped cantilever: x -> L - x
             rho, anchor = -rho, L - anchor
     a = modal.modal_damping(case, omega2, method)
-    return modal.ModeSet(omega2, a, [modal.SegmentTerms(0.0, L, c, rho, anchor)])
+    # one set of terms per segment of the case (equal k): the same shapes, local coordinates
+    edges = case.edges
+    return modal.ModeSet(omega2, a, [modal.SegmentTerms(x0, x1, c, rho, anchor - x0)
+                                     for x0, x1 in zip(edges[:-1], edges[1:])])
 
 
 def default_modes(case: Case, v: float) -> int:
