@@ -9,16 +9,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import segments
+from cases import free_dofs as _free_dofs
 
-_CONSTRAINED = {"pinned": (0,), "clamped": (0, 1), "free": ()}
+from . import segments
 
 
 def free_dofs(n_nodes: int, supports) -> np.ndarray:
-    """Indices of the unconstrained global DOFs."""
-    left, right = supports
-    fixed = {d for d in _CONSTRAINED[left]} | {2 * (n_nodes - 1) + d for d in _CONSTRAINED[right]}
-    return np.array([i for i in range(2 * n_nodes) if i not in fixed], int)
+    """Indices of the unconstrained global DOFs ((w, l_ref w') at every node)."""
+    return _free_dofs(2 * n_nodes, supports)
 
 
 def assemble(EI, ks, lengths, t, supports, l_ref):

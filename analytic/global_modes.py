@@ -36,6 +36,11 @@ from . import assembly, modal, segments
 from .options import MODES_DOC, POINTS, STATIC_CORRECTION
 
 REL_TOL = 1e-14
+# Mode n lies between the free-free beam's (n - 2.618) pi / L and the clamped-clamped
+# beam's (n + 1.382) pi / L wavenumbers (the free-free beam has two rigid modes and its
+# roots approach (j - 1/2) pi, the clamped one's (j + 1/2) pi); the offsets sit off the
+# multiples of pi/2 where simple beams have their roots, and BRACKET_SLACK widens both.
+BRACKET_BELOW, BRACKET_ABOVE, BRACKET_SLACK = 2.618, 1.382, 1e-9
 _BC_ROWS = {"pinned": (0, 2), "clamped": (0, 1), "free": (2, 3)}
 
 
@@ -90,9 +95,9 @@ def excesses(case: Case, count: int) -> np.ndarray:
     n = np.arange(1, count + 1)
     # rigorous brackets: free-free on k_min below, clamped-clamped on k_max above
     EI, L = beam.EI, case.length
-    # (offsets chosen off the multiples of pi/2 where simple beams have their roots)
-    lo = EI * (np.clip(n - 2.618, 0, None) * np.pi / L) ** 4 * (1 - 1e-9) - 1e-9 * EI * (np.pi / L) ** 4
-    hi = (EI * ((n + 1.382) * np.pi / L) ** 4 + (max(beam.ks) - beam.kmin)) * (1 + 1e-9)
+    lo = EI * (np.clip(n - BRACKET_BELOW, 0, None) * np.pi / L) ** 4 * (1 - BRACKET_SLACK) \
+        - BRACKET_SLACK * EI * (np.pi / L) ** 4
+    hi = (EI * ((n + BRACKET_ABOVE) * np.pi / L) ** 4 + (max(beam.ks) - beam.kmin)) * (1 + BRACKET_SLACK)
     Jlo, Jhi = beam.count(lo), beam.count(hi)
     if np.any(Jlo > n - 1) or np.any(Jhi < n):
         raise RuntimeError("global-modes: frequency bounds do not bracket the modes (a bug)")

@@ -69,6 +69,7 @@ def radiation_spectrum(EI, mu, k1, k2, c, v, Omega):
 # times the span of requested times, frequencies up to OMEGA_FACTOR times the largest of
 # v beta sqrt(2) and sqrt(k / mu).
 ETA_T = 14.0
+RADIATION_CHUNK = 4e6  # complex elements (frequencies x waves x points) evaluated at once
 MARGIN = 40.0
 PERIOD_FACTOR = 3.0
 OMEGA_FACTOR = 8.0
@@ -113,7 +114,7 @@ def _radiation(B, r, Omega, t, x, left):
     for cols, idx in ((np.flatnonzero(left), [0, 1]), (np.flatnonzero(~left), [2, 3])):
         if cols.size:
             coef = B[:, idx] * phase[:, None]
-            step = max(1, int(4e6 // max(1, coef.size)))
+            step = max(1, int(RADIATION_CHUNK // max(1, coef.size)))
             for lo in range(0, cols.size, step):
                 c = cols[lo:lo + step]
                 E = np.exp(r[:, idx][:, :, None] * x[c][None, None, :])

@@ -60,7 +60,7 @@ def green(case: Case, x_load, x) -> np.ndarray:
     lref = float(ls.min())
     K, _, p = assembly.assemble(EI, ks, ls, np.array([-min(ks)]), sup, lref)
     keep = assembly.free_dofs(S + 1, sup)
-    seg = np.clip(np.searchsorted(edges, x_load, side="right") - 1, 0, S - 1)
+    seg = case.segments_at(x_load)
     a = x_load - edges[seg]
     # the Green's function's end DOFs (w, l w') and end forces on its segment, per load
     dg = np.zeros((B, 4))
@@ -90,7 +90,7 @@ def green(case: Case, x_load, x) -> np.ndarray:
     if keep.size:
         u[:, keep] = scipy.linalg.solve(K[0], f[:, keep].T, assume_a="sym").T
     out = np.zeros((B, x.size))
-    xseg = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, S - 1)
+    xseg = case.segments_at(x)
     for i in range(S):
         cols = np.flatnonzero(xseg == i)
         if cols.size == 0:

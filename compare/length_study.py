@@ -20,6 +20,7 @@ from . import figures
 FACTORS = (0.5, 0.75, 0.9, 1.1, 1.25, 1.5)
 LENGTHS = (25.0, 50.0, 100.0, 200.0, 400.0, 800.0)
 TARGET = 0.01
+POINTS = 801  # along the whole finite beam: the 20 m next to the change get 40+ samples
 
 
 def study(case: Case, factors=FACTORS, lengths=LENGTHS, folder=None, figs=None) -> dict | None:
@@ -44,8 +45,8 @@ def study(case: Case, factors=FACTORS, lengths=LENGTHS, folder=None, figs=None) 
                              load=replace(case.load, v=v, start=None))
             run = Run(v, (-1.0, 7.0))
             try:
-                a = infinite.solve(finite, run, {"points": 801})
-                b = global_modes.solve(finite, run, {"points": 801})
+                a = infinite.solve(finite, run, {"points": POINTS})
+                b = global_modes.solve(finite, run, {"points": POINTS})
             except CaseError as exc:
                 row["error"] = str(exc)
                 break
