@@ -110,9 +110,7 @@ class Option:
     def parse(self, text: str):
         """A CLI string -> the value it names (validation comes after)."""
         if self.kind == "bool":
-            low = text.strip().lower()
-            return {"true": True, "false": False, "yes": True, "no": False, "1": True,
-                    "0": False}.get(low, text)
+            return {"true": True, "false": False}.get(text.strip().lower(), text)
         if self.kind in ("int", "float"):
             try:
                 value = float(text)

@@ -70,6 +70,7 @@ def parser() -> argparse.ArgumentParser:
 
     lst = sub.add_parser("methods", help="the registered methods, what they represent and their options")
     lst.add_argument("--json", metavar="PATH")
+    lst.add_argument("--markdown", action="store_true", help="print the README's numerics table")
 
     run = sub.add_parser("run", help="deflection snapshots by one method (the run contract)")
     run.add_argument("case")
@@ -174,6 +175,9 @@ def _damping_text(d) -> str:
 
 
 def _methods(args) -> int:
+    if args.markdown:
+        print(methods.markdown_table())
+        return 0
     listing = [m.describe() for m in methods.REGISTRY.values()]
     for d in listing:
         print(f"{d['name']}: {d['summary']}")

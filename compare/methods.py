@@ -84,3 +84,13 @@ def solve(case: Case, method: str, v: float | None = None, positions=None, **opt
     """
     chosen = runs_for(case, v, positions)[0]
     return run(case, method, chosen, options)
+
+
+def markdown_table() -> str:
+    """The README's numerics table, made from the declarations (a test keeps them equal)."""
+    rows = ["| method | option | accepts | default | what it sets |", "|---|---|---|---|---|"]
+    for m in REGISTRY.values():
+        for o in m.options:
+            default = "computed" if o.default is None else f"`{str(o.default).lower() if isinstance(o.default, bool) else o.default}`"
+            rows.append(f"| `{m.name}` | `{o.name}` | {o.describe()} | {default} | {o.doc} |")
+    return "\n".join(rows)

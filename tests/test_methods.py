@@ -1,0 +1,285 @@
+"""The method interface: one contract over the registry (like scipy's test over its METHODS),
+every declared option refused when bad, and no silent wrong numerics."""
+import json
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import cases
+from cases import CaseError, Method, NotApplicable, Option, ResolutionWarning
+from compare import methods
+from compare.cli import main
+from compare.metrics import resample
+from helpers import make_case
+
+# A damped two-segment beam (2 x 150 m, k 20 / 40 MN/m^2, 10 % of critical at the soft k) on
+# which every method applies: long and damped enough that the references without supports
+# (steady state far from the change and the supports, infinite beam near the change) solve
+# the same problem as the finite beam where they are compared.
+MU = 119.87
+C = 2 * 0.1 * math.sqrt(20e6 * MU)
+JUMP = make_case([(150.0, 20e6), (150.0, 40e6)], v=150.0, damping={"c": C})
+EVEN = make_case([(150.0, 20e6), (150.0, 20e6)], v=150.0, damping={"c": C})  # for Section 2
+POSITIONS = {"steady-state": (-60.0,), "infinite": (-1.0, 8.0)}
+DEFAULT_POSITIONS = (-60.0, -1.0, 8.0)
+# How far from the first change each method is compared with the global modes (m).
+WINDOW = {"steady-state": 30.0, "infinite": 60.0}
+# What agreement with the global modes each method promises at its default numerics here,
+# as a fraction of the peak (its own convergence estimate must be in the same range).
+AGREEMENT = {"global-modes": 1e-4, "half-beams": 1e-3, "fem": 1e-2, "homogeneous": 1e-3,
+             "steady-state": 1e-2, "infinite": 1e-3}
+
+
+def contract_case(name):
+    m = methods.get(name)
+    return JUMP if m.applicable(JUMP, 150.0) is None else EVEN
+
+
+@pytest.fixture(scope="module")
+def references():
+    from analytic import global_modes
+    out = {}
+    for case in (JUMP, EVEN):  # converged: three times the default modes
+        run = cases.Run(150.0, DEFAULT_POSITIONS)
+        modes = 3 * global_modes.default_modes(case, 150.0)
+        out[id(case)] = methods.run(case, "global-modes", run, {"modes": modes})
+    return out
+
+
+def test_every_registered_method_has_complete_declarations():
+    assert set(AGREEMENT) == set(methods.names())
+    for name, m in methods.REGISTRY.items():
+        assert isinstance(m, Method) and m.name == name and m.summary and m.style
+        assert set(m.damping) <= set(cases.method.DAMPING_KINDS)
+        assert len({o.name for o in m.options}) == len(m.options)
+        for opt in m.options:
+            assert opt.doc, f"{name}.{opt.name} has no doc"
+            if opt.default is not None:  # a declared default passes its own validation
+                assert opt.validate(opt.default, name) == opt.default
+
+
+@pytest.mark.parametrize("name", list(AGREEMENT))
+def test_contract_same_shapes_positions_units_and_agreement_with_global_modes(name, references):
+    case = contract_case(name)
+    positions = POSITIONS.get(name, DEFAULT_POSITIONS)
+    run = cases.Run(150.0, positions)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ResolutionWarning)  # the defaults must resolve the problem
+        r = methods.run(case, name, run)
+    assert r.method == name and r.v == 150.0 and r.warnings == ()
+    assert np.array_equal(r.positions, positions)
+    assert r.x.ndim == 1 and r.w.shape == (len(positions), r.x.size)
+    # x in m relative to the first change, spanning the whole beam
+    assert r.x[0] == pytest.approx(-150.0, abs=1e-9) and r.x[-1] == pytest.approx(150.0, abs=1e-9)
+    # w in m, downward positive: the peak sits under the load and has Hetenyi's size
+    beta = (20e6 / (4 * case.beam.EI)) ** 0.25
+    for p, row in zip(positions, r.w):
+        assert abs(r.x[np.argmax(row)] - p) < 2.0
+        assert 0.3 < row.max() / (case.load.P * beta / (2 * 20e6)) < 3.0
+    # the numerics are plain data and every declared option they report passes its declaration
+    json.dumps(r.to_json())
+    m = methods.get(name)
+    for opt in m.options:
+        if opt.name in r.numerics:
+            opt.validate(r.numerics[opt.name], name)
+    ref = references[id(case)]
+    idx = [list(ref.positions).index(p) for p in positions]
+    near = np.abs(ref.x) <= WINDOW.get(name, np.inf)
+    diff = np.abs(resample(r, ref.x) - ref.w[idx])[:, near].max() / np.abs(ref.w[idx]).max()
+    assert diff <= AGREEMENT[name]
+    if r.convergence is not None:  # the own estimate: a small fraction, same scale as the promise
+        assert 0 <= r.convergence <= AGREEMENT[name]
+
+
+def test_a_method_outside_its_declarations_is_not_applicable_before_computing():
+    three = make_case([(10.0, 1e6), (10.0, 2e6), (10.0, 3e6)])
+    reasons = {name: m.applicable(three, 10.0) for name, m in methods.REGISTRY.items()}
+    assert reasons["global-modes"] is None and reasons["fem"] is None
+    assert "two segments" in reasons["half-beams"] and "two segments" in reasons["infinite"]
+    assert "not homogeneous" in reasons["homogeneous"]
+    with pytest.raises(NotApplicable):
+        methods.run(three, "half-beams", cases.Run(10.0, (0.0,)))
+    no_load = cases.from_dict({"beam": {"E": 1.0, "I": 1.0, "mu": 1.0}, "foundation": [{"length": 1.0, "k": 1.0}],
+                               "supports": {"left": "pinned", "right": "pinned"}})
+    assert all("no [load]" in m.applicable(no_load) for m in methods.REGISTRY.values())
+
+
+def bad_values(opt: Option):
+    """Values each kind of declared option must refuse (types, ranges, non-finite)."""
+    if opt.kind == "bool":
+        return ["yes", 1]
+    if opt.kind == "choice":
+        return ["nosuch", 3]
+    out = ["ten", True]
+    if opt.kind == "int":
+        out += [opt.minimum - 1, opt.minimum + 0.5]
+    else:
+        out += [0.0, -1.0] if opt.positive else []
+        out += [opt.minimum - 1.0] if opt.minimum is not None else []
+        out += [opt.maximum + 1.0] if opt.maximum is not None else []
+    return out
+
+
+DECLARED = [(name, opt, bad) for name, m in methods.REGISTRY.items() for opt in m.options
+            for bad in bad_values(opt)]
+
+
+def toml_value(v):
+    return json.dumps(v) if not isinstance(v, bool) else str(v).lower()
+
+
+@pytest.mark.parametrize("name,opt,bad", DECLARED, ids=[f"{n}.{o.name}={b!r}" for n, o, b in DECLARED])
+def test_a_bad_value_of_every_declared_option_is_one_line_and_exit_2(name, opt, bad, tmp_path, capsys):
+    case = contract_case(name)
+    path = tmp_path / "bad.toml"
+    path.write_text(_toml(case) + f"\n[numerics.{name}]\n{opt.name} = {toml_value(bad)}\n")
+    assert main(["run", str(path), "--method", name, "--positions", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"numerics.{name}.{opt.name}" in err[0], err
+
+
+def _toml(case):
+    segs = "\n".join(f"[[foundation]]\nlength = {s.length}\nk = {s.k}" for s in case.foundation)
+    return (f'[beam]\nE = {case.beam.E}\nI = {case.beam.I}\nmu = {case.beam.mu}\n{segs}\n'
+            f'[supports]\nleft = "{case.supports.left}"\nright = "{case.supports.right}"\n'
+            f'[load]\nP = {case.load.P}\nv = {case.load.v}\n[damping]\nc = {case.damping.c}\n')
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["--method", "fem", "--alpha", "0.5"], "numerics.fem.alpha"),
+    (["--method", "fem", "--alpha", "-0.5"], "numerics.fem.alpha"),
+    (["--method", "fem", "--beta", "-1.0"], "numerics.fem.beta"),
+    (["--method", "fem", "--beta", "0.2"], "numerics.fem.beta: Newmark needs 2 beta >= gamma"),
+    (["--method", "fem", "--gamma", "0.4"], "numerics.fem.gamma"),
+    (["--method", "fem", "--element", "spline", "--load", "nodal"], "numerics.fem.load"),
+    (["--method", "global-modes", "--static-correction", "yes"], "numerics.global-modes.static_correction"),
+    (["--method", "half-beams", "--modes", "0"], "numerics.half-beams.modes"),
+    (["--method", "half-beams", "--dt", "abc"], "numerics.half-beams.dt"),
+    (["--method", "steady-state", "--modes", "3"], "numerics.steady-state.modes: unknown setting"),
+])
+def test_bad_cli_settings_exit_2_naming_the_field(argv, needle, capsys):
+    assert main(["run", "case_study_2", "--positions", "0"] + argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0], err
+
+
+def test_unknown_method_under_numerics_is_refused_with_the_nearest_name(tmp_path, capsys):
+    path = tmp_path / "typo.toml"
+    path.write_text(_toml(JUMP) + "\n[numerics.global_modes]\nmodes = 300\n")
+    for command in (["info", str(path)], ["run", str(path), "--method", "fem"]):
+        assert main(command) == 2
+        err = capsys.readouterr().err
+        assert "numerics.global_modes: unknown method" in err and "did you mean 'global-modes'" in err
+    with pytest.raises(CaseError, match="did you mean 'fem'"):
+        methods.get("fen")
+
+
+def test_a_string_for_a_boolean_in_a_case_file_is_refused(tmp_path, capsys):
+    path = tmp_path / "yes.toml"
+    path.write_text(_toml(JUMP) + '\n[numerics.global-modes]\nstatic_correction = "yes"\n')
+    assert main(["info", str(path)]) == 2
+    assert "numerics.global-modes.static_correction: must be true or false, got 'yes'" in capsys.readouterr().err
+
+
+NO_LOAD = """[beam]
+E = 210e9
+I = 6110e-8
+mu = 119.87
+[[foundation]]
+length = 50.0
+k = 20e6
+[[foundation]]
+length = 50.0
+k = 40e6
+[supports]
+left = "pinned"
+right = "pinned"
+"""
+
+
+def test_a_case_without_a_load_serves_modes_info_and_spectra(tmp_path, capsys):
+    from compare import spectrum
+    path = tmp_path / "noload.toml"
+    path.write_text(NO_LOAD)
+    assert main(["info", str(path)]) == 0
+    assert "load      none" in capsys.readouterr().out
+    out = tmp_path / "m.json"
+    assert main(["modes", str(path), "--count", "5", "--json", str(out)]) == 0
+    omega = json.loads(out.read_text())["omega"]
+    assert len(omega) == 5 and omega == sorted(omega)
+    one = cases.from_dict({"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87},
+                           "foundation": [{"length": 100.0, "k": 20e6}],
+                           "supports": {"left": "pinned", "right": "pinned"}})
+    e = spectrum.one(one, 2.0, ("hermite", "consistent", "consistent"))
+    assert abs(e["relative_error"][0]) < 1e-6  # the lowest mode against eq. (10)
+    assert main(["run", str(path), "--method", "fem"]) == 2
+    assert "load: missing section" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", [
+    ["--method", "fem", "--dt", "1"],
+    ["--method", "fem", "--element-size", "50"],
+    ["--method", "global-modes", "--modes", "2", "--points", "201"],
+    ["--method", "half-beams", "--dt", "0.05", "--points", "201", "--modes", "60"],
+])
+def test_settings_that_cannot_resolve_the_problem_warn_on_stderr_and_in_the_json(argv, tmp_path, capsys):
+    out = tmp_path / "run.json"
+    assert main(["run", "case_study_2", "--v", "200", "--positions", "-1,8", "--json", str(out)] + argv) == 0
+    err = capsys.readouterr().err
+    data = json.loads(out.read_text())
+    assert data["warnings"] and all(f"beamjump: warning: {w}" in err for w in data["warnings"])
+
+
+def test_the_defaults_resolve_every_bundled_run_without_a_warning():
+    """No false alarms: the shared checks pass the default numerics of every method."""
+    from analytic import global_modes, half_beams
+    from cases import resolution
+    from fem import solve as fem_solve
+    for name in cases.bundled_names():
+        case = cases.load(name)
+        if case.load is None:
+            continue
+        for run in methods.runs_for(case):
+            longest = max(s.length for s in case.foundation)
+            n = half_beams.default_modes(case, run.v)
+            h = fem_solve.default_element_size(case)
+            assert resolution.modes(case, run.v, global_modes.default_modes(case, run.v), case.length, "g") == ()
+            assert resolution.modes(case, run.v, n, longest, "h") == ()
+            assert resolution.time_step(case, run.v, half_beams.default_time_step(case, run.v, n), "h") == ()
+            assert resolution.element_size(case, run.v, h, "f") == ()
+            assert resolution.time_step(case, run.v, fem_solve.default_time_step(case, run.v, h), "f") == ()
+
+
+def test_a_warning_fails_the_report_verdict(tmp_path):
+    from helpers import two_segment_toml
+    text = two_segment_toml("coarse", (40.0, 40.0), (20e6, 40e6), 150.0, 5e3, """
+[[runs]]
+v = 150.0
+positions = [-5.0]
+[numerics.fem]
+element_size = 5.0
+[numerics.half-beams]
+modes = 80
+""")
+    path = tmp_path / "coarse.toml"
+    path.write_text(text)
+    assert main(["report", str(path), "--out", str(tmp_path / "rep")]) == 1
+    m = json.loads((tmp_path / "rep" / "coarse" / "metrics.json").read_text())
+    assert m["verdict"] == "fail" and "fem" in m["warnings"] and "elements of 5 m" in m["warnings"]["fem"][0]
+    assert "cannot resolve the problem" in (tmp_path / "rep" / "coarse" / "report.md").read_text()
+
+
+def test_notebook_call_equals_the_registry_run():
+    case = cases.load("case_study_2")
+    a = methods.solve(case, "global-modes", v=200.0, positions=[-1.0, 8.0], modes=300, points=401)
+    b = methods.run(case, "global-modes", cases.Run(200.0, (-1.0, 8.0)), {"modes": 300, "points": 401})
+    assert np.array_equal(a.w, b.w) and a.numerics == b.numerics
+
+
+def test_the_readme_numerics_table_is_the_declarations():
+    from pathlib import Path
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    table = text.split("<!-- methods:begin -->\n", 1)[1].split("\n<!-- methods:end -->", 1)[0]
+    assert table == methods.markdown_table()
