@@ -217,18 +217,22 @@ def test_unknown_keys_are_named(key):
     assert repr(key) in str(info.value)
 
 
-@given(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=4), st.none(),
+@given(st.sampled_from(["length", "k"]),
+       st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=4), st.none(),
                  st.lists(st.floats(), max_size=2)))
-@settings(max_examples=examples(40), deadline=None)
-def test_bad_segments_never_leak_other_exceptions(value):
-    d = {"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87}, "foundation": [{"length": value, "k": 1e6}],
+@example("k", -1.0)  # a planted loader that accepted k < 0 survived the length-only version
+@settings(max_examples=examples(60), deadline=None)
+def test_bad_segments_never_leak_other_exceptions(key, value):
+    d = {"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87}, "foundation": [{"length": 10.0, "k": 1e6}],
          "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1e5, "v": 100.0}}
+    d["foundation"][0][key] = value
     try:
         case = cases.from_dict(d)
     except CaseError as exc:
-        assert "foundation[0].length" in str(exc)
-    else:
-        assert case.length > 0 and math.isfinite(case.length)
+        assert f"foundation[0].{key}" in str(exc)
+    else:  # accepted: a physical value (a length > 0, a modulus >= 0)
+        got = case.foundation[0].length if key == "length" else case.foundation[0].k
+        assert math.isfinite(got) and (got > 0 if key == "length" else got >= 0)
 
 
 @given(st.floats(6.4e6, 3e8), st.floats(60.0, 3500.0), st.floats(10.0, 60.0), st.floats(0.1, 0.9),
@@ -301,3 +305,81 @@ def test_two_loads_superpose(d, offset):
         assume(False)
     w_modal = (modal.field(ms, case, v, m.x, [t]) + modal.field(ms, second, v, m.x, [t]))[0]
     assert np.max(np.abs(w_fe - w_modal)) <= 2e-2 * np.abs(w_modal).max()
+
+
+# -- properties with their own truths (each catches an error the others let through) ---------
+@given(case_dicts(segments=st.integers(1, 3), lengths=st.floats(10.0, 60.0), damped=False),
+       st.floats(0.05, 0.95))
+@settings(max_examples=examples(15), deadline=None)
+def test_static_foundation_reaction_equals_the_load_on_a_free_free_beam(d, where):
+    """Vertical equilibrium: with both ends free the foundation alone carries P, so
+    int k w dx = P for the exact static solution, whatever the segments."""
+    d["supports"] = {"left": "free", "right": "free"}
+    case = build(d)
+    xp = where * case.length
+    total = 0.0
+    for (a, b), s in zip(zip(case.edges[:-1], case.edges[1:]), case.foundation):
+        xg, wg = np.polynomial.legendre.leggauss(64)
+        for lo, hi in zip(np.linspace(a, b, 9)[:-1], np.linspace(a, b, 9)[1:]):
+            x = 0.5 * (lo + hi) + 0.5 * (hi - lo) * xg
+            total += s.k * 0.5 * (hi - lo) * wg @ statics.green(case, [xp], x)[0]
+    assert total == pytest.approx(1.0, rel=1e-6)
+
+
+@given(case_dicts(segments=st.just(2), lengths=st.floats(20.0, 50.0), supports=END_SUPPORT, speed=(0.2, 1.2)),
+       st.sampled_from([("free", "free"), ("clamped", "free"), ("free", "clamped"), ("pinned", "free")]))
+@settings(max_examples=examples(4), deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_free_ends_global_modes_agree_with_the_fe(d, supports):
+    """Free ends are the ones the mirror and linearity properties cannot check (a zero slope
+    in place of the zero moment stays mirror-symmetric and linear): against the FE, which
+    imposes nothing at a free end."""
+    d["supports"] = {"left": supports[0], "right": supports[1]}
+    case = build(d)
+    run = cases.Run(case.load.v, (case.from_left(0.3 * case.length), case.from_left(0.8 * case.length)))
+    try:
+        g = global_modes.solve(case, run, {"points": 401})
+    except CaseError:
+        assume(False)  # rigid-body-like modes of free beams are a documented limit
+    f = fem_solve.solve(case, run, {"estimate": False})
+    from compare.metrics import resample
+    assert np.max(np.abs(resample(f, g.x) - g.w)) <= 2e-2 * np.abs(g.w).max()
+
+
+@given(st.floats(0.01, 0.3), st.sampled_from([("pinned", "pinned"), ("clamped", "clamped")]),
+       st.integers(1, 8))
+@settings(max_examples=examples(10), deadline=None)
+def test_log_decrement_decay_matches_its_definition(theta, supports, j):
+    """omega_bj = theta f_j (Section 2): in free vibration each modal coordinate shrinks by
+    exp(-omega_bj T_d) over one damped period T_d = 2 pi / sqrt(omega_j^2 - omega_bj^2)."""
+    case = build({"beam": {"E": 210e9, "I": 6110e-8, "mu": 119.87},
+                  "foundation": [{"length": 30.0, "k": 10e6}, {"length": 30.0, "k": 10e6}],
+                  "supports": {"left": supports[0], "right": supports[1]},
+                  "load": {"P": 1e5, "v": 150.0}, "damping": {"log_decrement": theta}})
+    for ms in (modes_of(case, 10), homogeneous.modes(case, 10)):
+        omega = math.sqrt(ms.omega2[j - 1])
+        a = theta * omega / (2 * math.pi)
+        T_d = 2 * math.pi / math.sqrt(omega**2 - a * a)
+        t = case.load_exit_time + np.array([0.013, 0.013 + T_d])
+        q = modal.coordinates(ms, case, case.load.v, t)[j - 1]
+        assert q[1] / q[0] == pytest.approx(math.exp(-a * T_d), rel=1e-7, abs=1e-12)
+
+
+@given(case_dicts(segments=st.integers(2, 3), lengths=st.floats(20.0, 60.0), supports=END_SUPPORT,
+                  speed=(0.2, 0.8)))
+@settings(max_examples=examples(5), deadline=None)
+def test_the_static_correction_shows_at_a_low_mode_count(d):
+    """With few modes (the load band barely resolved) the quasi-static correction must remove
+    most of the truncation error at the load: a dropped correction (2e-5 at the default count)
+    shows here as a factor."""
+    case = build(d)
+    kappa = cases.load_wavenumber(case, case.load.v)
+    few = max(8, int(1.5 * kappa * case.length / math.pi))
+    run = cases.Run(case.load.v, (case.from_left(0.35 * case.length), case.from_left(0.6 * case.length)))
+    try:
+        ref = global_modes.solve(case, run, {"modes": 6 * few, "points": 301})
+    except CaseError:
+        assume(False)  # rigid-body-like modes are a documented limit
+    with pytest.warns(cases.ResolutionWarning):  # so few modes must say so
+        on = global_modes.solve(case, run, {"modes": few, "points": 301})
+        off = global_modes.solve(case, run, {"modes": few, "points": 301, "static_correction": False})
+    assert np.abs(on.w - ref.w).max() < 0.5 * np.abs(off.w - ref.w).max()
