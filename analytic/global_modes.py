@@ -81,18 +81,18 @@ def count_below(case: Case, omega) -> np.ndarray:
     return beam.count(beam.excess(omega))
 
 
-def frequencies(case: Case, count: int) -> np.ndarray:
-    """The first ``count`` natural frequencies (rad/s)."""
+def frequencies(case: Case, modes: int) -> np.ndarray:
+    """The first ``modes`` natural frequencies (rad/s)."""
     beam = _Beam(case)
-    return beam.omega(excesses(case, count))
+    return beam.omega(excesses(case, modes))
 
 
-def excesses(case: Case, count: int) -> np.ndarray:
-    """t_n = mu omega_n^2 - k_min for n = 1..count, each to 1e-14 relative."""
-    if count < 1:
-        raise CaseError(f"global-modes: number of modes must be >= 1, got {count!r}")
+def excesses(case: Case, modes: int) -> np.ndarray:
+    """t_n = mu omega_n^2 - k_min for n = 1..modes, each to 1e-14 relative."""
+    if modes < 1:
+        raise CaseError(f"global-modes: number of modes must be >= 1, got {modes!r}")
     beam = _Beam(case)
-    n = np.arange(1, count + 1)
+    n = np.arange(1, modes + 1)
     # rigorous brackets: free-free on k_min below, clamped-clamped on k_max above
     EI, L = beam.EI, case.length
     lo = EI * (np.clip(n - BRACKET_BELOW, 0, None) * np.pi / L) ** 4 * (1 - BRACKET_SLACK) \
@@ -293,9 +293,10 @@ def _terms(a, p, l, x0, x1) -> modal.SegmentTerms:
     return modal.SegmentTerms(x0, x1, c, r / l, an * l)
 
 
-def find(case: Case, count: int, with_shapes: bool = True) -> Modes:
+def find(case: Case, modes: int, with_shapes: bool = True) -> Modes:
+    """The first ``modes`` global modes: frequencies, and shapes unless ``with_shapes`` is false."""
     beam = _Beam(case)
-    t = excesses(case, count)
+    t = excesses(case, modes)
     below = int(beam.count([max(beam.ks) - beam.kmin])[0])
     return Modes(beam.omega(t), below, shapes(case, t) if with_shapes else None, t)
 

@@ -24,13 +24,13 @@ from . import duhamel, homogeneous, modal, segments
 METHOD = "half-beams"
 
 
-def pinned_free_roots(n: int) -> np.ndarray:
+def pinned_free_roots(modes: int) -> np.ndarray:
     """lambda_j of eq. (17), cos(l) sinh(l) = sin(l) cosh(l), as sin(l) - cos(l) tanh(l) = 0.
 
     lambda_j = (j + 1/4) pi - delta_j with delta_j ~ e^(-2 lambda_j): the asymptotic form
     under eq. (18) is exact in double precision from j = 5 on (delta < 1e-16 lambda).
     """
-    lam = (np.arange(1, n + 1) + 0.25) * np.pi
+    lam = (np.arange(1, modes + 1) + 0.25) * np.pi
     for _ in range(50):
         th = np.tanh(lam)
         f = np.sin(lam) - np.cos(lam) * th

@@ -33,12 +33,12 @@ _FAMILIES = {("pinned", "pinned"): "pp", ("clamped", "clamped"): "cc",
              ("clamped", "free"): "cf", ("free", "clamped"): "fc"}
 
 
-def roots(supports: tuple[str, str], n: int):
-    """lambda_j, j = 1..n, of eqs (11), (12) or (14), and B_j of eqs (13), (15)."""
+def roots(supports: tuple[str, str], modes: int):
+    """lambda_j, j = 1..modes, of eqs (11), (12) or (14), and B_j of eqs (13), (15)."""
     family = _family(supports)
-    j = np.arange(1, n + 1, dtype=float)
+    j = np.arange(1, modes + 1, dtype=float)
     if family == "pp":
-        return j * np.pi, np.zeros(n)
+        return j * np.pi, np.zeros(modes)
     sign = 1.0 if family == "cc" else -1.0  # cos(l) = sign * sech(l)
     lam = (j + 0.5) * np.pi if family == "cc" else (j - 0.5) * np.pi
     for _ in range(60):
@@ -59,8 +59,8 @@ def roots(supports: tuple[str, str], n: int):
     return lam, B
 
 
-def modes(case: Case, n: int, method: str = METHOD) -> modal.ModeSet:
-    """The first n modes of the homogeneous beam, unit modal mass, as scaled terms."""
+def modes(case: Case, modes: int, method: str = METHOD) -> modal.ModeSet:
+    """The first ``modes`` modes of the homogeneous beam, unit modal mass, as scaled terms."""
     if not case.homogeneous:
         raise CaseError(f"{method}: the foundation is not homogeneous "
                         f"(k = {', '.join(f'{s.k:g}' for s in case.foundation)} N/m^2); "
@@ -68,13 +68,13 @@ def modes(case: Case, n: int, method: str = METHOD) -> modal.ModeSet:
     supports = (case.supports.left, case.supports.right)
     family = _family(supports, method)
     L, mu, EI, k = case.length, case.beam.mu, case.beam.EI, case.foundation[0].k
-    lam, B = roots(supports, n)
+    lam, B = roots(supports, modes)
     kappa = lam / L
     omega2 = kappa**4 * EI / mu + k / mu  # eq. (10)
-    zero = np.zeros(n)
+    zero = np.zeros(modes)
     if family == "pp":
         norm = np.sqrt(2.0 / (mu * L))
-        c = np.full((n, 1), -1j * norm)  # sin z = Re(-i e^{iz})
+        c = np.full((modes, 1), -1j * norm)  # sin z = Re(-i e^{iz})
         rho = (1j * kappa)[:, None]
         anchor = zero[:, None]
     else:
@@ -88,7 +88,7 @@ def modes(case: Case, n: int, method: str = METHOD) -> modal.ModeSet:
         norm = 1.0 / np.sqrt(mu * L * B * B)  # int phi^2 dx = B^2 L for this form
         c = np.stack([B - 1j, E + 0j, F + 0j], axis=1) * norm[:, None]
         rho = np.stack([1j * kappa, kappa + 0j, -kappa + 0j], axis=1)
-        anchor = np.stack([zero, np.full(n, L), zero], axis=1)
+        anchor = np.stack([zero, np.full(modes, L), zero], axis=1)
         if family == "fc":  # mirror of the left-clamped cantilever: x -> L - x
             rho, anchor = -rho, L - anchor
     a = modal.modal_damping(case, omega2, method)

@@ -225,11 +225,6 @@ def truncation_estimate(w_full, w_half, w_quarter) -> float:
     return float(TRUNCATION_SAFETY * d1 / (2.0**order - 1.0) / peak)
 
 
-def deflection(modes: ModeSet, case: Case, v: float, x, times) -> np.ndarray:
-    """w(x, t) = sum_j phi_j(x) P q_j(t): (len(times), len(x)), m, downward positive."""
-    return (modes.shapes(x).T @ coordinates(modes, case, v, times)).T
-
-
 def coordinates_on_grid(modes: ModeSet, case: Case, v: float, dt: float, steps: int, project=None,
                         t_start: float = 0.0):
     """P q_j(t_k) at t_k = k dt, k = 0..steps, propagated step by step (O(modes) a step).

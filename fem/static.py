@@ -2,7 +2,7 @@
 
 >>> from cases import load
 >>> case = load("homogeneous_pinned")
->>> x, w = deflection(case, 100.0, 0.25)
+>>> x, w = solve(case, 100.0, 0.25)
 >>> beta = (20e6 / (4 * case.beam.EI)) ** 0.25
 >>> bool(abs(w[x == 100.0][0] / (case.load.P * beta / (2 * 20e6)) - 1) < 1e-5)   # Hetenyi
 True
@@ -17,7 +17,7 @@ from cases import Case
 from . import assembly, elements, mesh as meshing
 
 
-def deflection(case: Case, x_load: float, h: float, foundation: str = "consistent"):
+def solve(case: Case, x_load: float, h: float, foundation: str = "consistent"):
     """Node positions (from the left end) and w under the force P at rest at x_load."""
     m = meshing.build(case, h)
     sysm = assembly.system(case, m, "consistent", foundation)

@@ -33,7 +33,7 @@ def test_fem_never_imports_analytic():
 def test_static_load_reproduces_hetenyi():
     k = 20e6
     case = make_case([(200.0, k)], P=P)
-    x, w = static.deflection(case, 100.0, 0.1)
+    x, w = static.solve(case, 100.0, 0.1)
     beta = (k / (4 * EI)) ** 0.25
     r = np.abs(x - 100.0)
     ref = P * beta / (2 * k) * np.exp(-beta * r) * (np.cos(beta * r) + np.sin(beta * r))

@@ -25,7 +25,7 @@ def test_fryba_undamped(v):
     ms = homogeneous.modes(case, 400)
     x = np.linspace(0, 30, 13)
     t = np.linspace(0, 30 / v, 9)[1:-1]
-    w = modal.deflection(ms, case, v, x, t)
+    w = modal.field(ms, case, v, x, t, static=False)
     ref = fryba_undamped(case, x, t)
     assert np.max(np.abs(w - ref)) <= 1e-10 * np.max(np.abs(ref))
 
@@ -38,7 +38,7 @@ def test_fryba_resonance_speed():
     ms = homogeneous.modes(case, 400)
     x = np.linspace(0, L, 13)
     t = np.linspace(0, L / v_res, 7)[1:]
-    w = modal.deflection(ms, case, v_res, x, t)
+    w = modal.field(ms, case, v_res, x, t, static=False)
     ref = fryba_undamped(case, x, t)
     assert np.all(np.isfinite(w))
     assert np.max(np.abs(w - ref)) <= 1e-10 * np.max(np.abs(ref))
@@ -62,7 +62,7 @@ def test_fryba_damped():
     ms = homogeneous.modes(case, 300)
     x = np.linspace(0, L, 11)
     t = np.linspace(0, L / v, 8)[1:]
-    w = modal.deflection(ms, case, v, x, t)
+    w = modal.field(ms, case, v, x, t, static=False)
     EI, mu = case.beam.EI, case.beam.mu
     ref = np.zeros_like(w)
     for j in range(1, 301):
@@ -178,7 +178,7 @@ def test_load_leaves_and_beam_vibrates_freely():
     ms = homogeneous.modes(case, 200)
     T = 0.5
     t = np.array([T * (1 - 1e-9), T * (1 + 1e-9)])
-    w = modal.deflection(ms, case, 40.0, np.linspace(0, 20, 41), t)
+    w = modal.field(ms, case, 40.0, np.linspace(0, 20, 41), t, static=False)
     assert np.max(np.abs(w[0] - w[1])) <= 1e-6 * np.abs(w).max()
     # undamped free vibration conserves each mode's energy after the load has left
     t2 = T + np.array([0.1, 0.37, 2.0])
