@@ -44,7 +44,7 @@ BRACKET_BELOW, BRACKET_ABOVE, BRACKET_SLACK = 2.618, 1.382, 1e-9
 _BC_ROWS = {"pinned": (0, 2), "clamped": (0, 1), "free": (2, 3)}
 
 
-@dataclass
+@dataclass(frozen=True)
 class Modes:
     omega: np.ndarray  # rad/s, ascending
     n_below_kmax: int  # modes with omega^2 < max(k) / mu
@@ -313,11 +313,10 @@ def default_modes(case: Case, v: float) -> int:
     return modes_rule(case, v, MODE_FACTOR, case.length)
 
 
-def damped_modes(case: Case, modes: int) -> tuple[Modes, modal.ModeSet]:
-    """The first ``modes`` global modes with the case's modal damping (eq. 9)."""
+def damped_modes(case: Case, modes: int) -> Modes:
+    """The first ``modes`` global modes, their shapes carrying the case's modal damping (eq. 9)."""
     found = find(case, modes)
-    ms = replace(found.modes, a=modal.modal_damping(case, found.modes.omega2, METHOD))
-    return found, ms
+    return replace(found, modes=replace(found.modes, a=modal.modal_damping(case, found.modes.omega2, METHOD)))
 
 
 class GlobalModes(Method):
@@ -330,7 +329,8 @@ class GlobalModes(Method):
 
     def _solve(self, case, run, options, times):
         count = options["modes"] or default_modes(case, run.v)
-        found, ms = damped_modes(case, count)
+        found = damped_modes(case, count)
+        ms = found.modes
         x = np.linspace(0.0, case.length, options["points"])
         static = options["static_correction"]
         w, change = modal.field(ms, case, run.v, x, times, static=static, estimate=True)

@@ -49,53 +49,69 @@ def green(case: Case, x_load, x) -> np.ndarray:
     at each x_load."""
     x_load = np.atleast_1d(np.asarray(x_load, float))
     x = np.atleast_1d(np.asarray(x, float))
-    EI = case.beam.EI
-    edges = np.asarray(case.edges)
     ks = [s.k for s in case.foundation]
-    ls = np.diff(edges)
-    S, B = len(ks), x_load.size
     sup = (case.supports.left, case.supports.right)
     if max(ks) == 0.0 and "clamped" not in sup and sup != ("pinned", "pinned"):
         raise CaseError(f"statics: a {sup[0]}-{sup[1]} beam without foundation has no static solution")
+    ls = np.diff(np.asarray(case.edges))
     lref = float(ls.min())
-    K, _, p = assembly.assemble(EI, ks, ls, np.array([-min(ks)]), sup, lref)
-    keep = assembly.free_dofs(S + 1, sup)
+    K, _, p = assembly.assemble(case.beam.EI, ks, ls, np.array([-min(ks)]), sup, lref)
+    keep = assembly.free_dofs(len(ks) + 1, sup)
     seg = case.segments_at(x_load)
+    dg, Fg = _particular_ends(case, x_load, seg)
+    f = _nodal_forces(case, p, seg, dg, Fg, lref)
+    u = np.zeros_like(f)
+    if keep.size:
+        u[:, keep] = scipy.linalg.solve(K[0], f[:, keep].T, assume_a="sym").T
+    return _evaluate(case, p, seg, dg, u, lref, x_load, x)
+
+
+def _particular_ends(case: Case, x_load, seg):
+    """The infinite-beam Green's function's end DOFs (w, l w') and end forces on the segment
+    holding each load: (B, 4) each."""
+    EI, edges = case.beam.EI, np.asarray(case.edges)
     a = x_load - edges[seg]
-    # the Green's function's end DOFs (w, l w') and end forces on its segment, per load
-    dg = np.zeros((B, 4))
-    Fg = np.zeros((B, 4))
-    for i in range(S):
+    dg = np.zeros((x_load.size, 4))
+    Fg = np.zeros((x_load.size, 4))
+    for i, s in enumerate(case.foundation):
         sel = seg == i
         if not sel.any():
             continue
-        k, l = ks[i], ls[i]
+        l = edges[i + 1] - edges[i]
         r0, r1 = -a[sel], l - a[sel]
         # a force on an end node: the shear limit from outside, so the segment carries it
-        g = [(infinite_green(EI, k, r0, d, -1.0), infinite_green(EI, k, r1, d, 1.0)) for d in range(4)]
+        g = [(infinite_green(EI, s.k, r0, d, -1.0), infinite_green(EI, s.k, r1, d, 1.0)) for d in range(4)]
         dg[sel] = np.stack([g[0][0], l * g[1][0], g[0][1], l * g[1][1]], axis=1)
         Fg[sel] = EI * np.stack([g[3][0], -g[2][0], -g[3][1], g[2][1]], axis=1)
-    # equivalent nodal forces K_i d_g - F_g, as (F, M / l), then on the assembly's
-    # (w, l_ref w') conjugates (F, M / l_ref) in its l_ref^3 / EI units
-    f = np.zeros((B, 2 * (S + 1)))
-    for i in range(S):
+    return dg, Fg
+
+
+def _nodal_forces(case: Case, p, seg, dg, Fg, lref):
+    """Equivalent nodal forces K_i d_g - F_g, as (F, M / l), then on the assembly's
+    (w, l_ref w') conjugates (F, M / l_ref) in its l_ref^3 / EI units: (B, 2 (S + 1))."""
+    EI, ls = case.beam.EI, np.diff(np.asarray(case.edges))
+    f = np.zeros((seg.size, 2 * (len(ls) + 1)))
+    for i, l in enumerate(ls):
         sel = np.flatnonzero(seg == i)
         if sel.size == 0:
             continue
-        l = ls[i]
         Ki = segments.stiffness(p[:, i])[0]  # EI / l^3 units on (w, l w')
         fi = (EI / l**3) * dg[sel] @ Ki - Fg[sel] * np.array([1.0, 1.0 / l, 1.0, 1.0 / l])
         f[sel, 2 * i:2 * i + 4] += fi * np.array([1.0, l / lref, 1.0, l / lref]) * (lref**3 / EI)
-    u = np.zeros((B, 2 * (S + 1)))
-    if keep.size:
-        u[:, keep] = scipy.linalg.solve(K[0], f[:, keep].T, assume_a="sym").T
-    out = np.zeros((B, x.size))
+    return f
+
+
+def _evaluate(case: Case, p, seg, dg, u, lref, x_load, x):
+    """w at x from the node displacements u: each segment's homogeneous part in its exact
+    basis, plus the infinite-beam Green's function on the segment holding the load."""
+    EI, edges = case.beam.EI, np.asarray(case.edges)
+    out = np.zeros((x_load.size, x.size))
     xseg = case.segments_at(x)
-    for i in range(S):
+    for i, s in enumerate(case.foundation):
         cols = np.flatnonzero(xseg == i)
         if cols.size == 0:
             continue
-        l = ls[i]
+        l = edges[i + 1] - edges[i]
         d = u[:, 2 * i:2 * i + 4] * np.array([1.0, l / lref, 1.0, l / lref])
         d = d - np.where((seg == i)[:, None], dg, 0.0)
         D, _ = segments.end_matrices(p[:, i])
@@ -104,5 +120,5 @@ def green(case: Case, x_load, x) -> np.ndarray:
         out[:, cols] = coef @ vals
         rows = np.flatnonzero(seg == i)
         if rows.size:
-            out[np.ix_(rows, cols)] += infinite_green(EI, ks[i], x[cols][None, :] - x_load[rows, None])
+            out[np.ix_(rows, cols)] += infinite_green(EI, s.k, x[cols][None, :] - x_load[rows, None])
     return out

@@ -87,30 +87,12 @@ def case_report(case: Case, folder: Path, bar: Progress | None = None) -> dict:
                "warnings": warned, "methods": {}, "runs": []}
     figs = []
     for v, res in results.items():
-        base = next((m for m in res if _judged(m)), next(iter(res)))
-        x = res[base].x
-        curves = {m: (x, resample(r, x)) for m, r in res.items()}
-        entry = {"v": v, "positions": res[base].positions.tolist(), "reference": base,
-                 "snapshots": [], "pairs": {}}
         for m, r in res.items():
             info = metrics["methods"].setdefault(m, {"runtime_s": 0.0, "numerics": {}, "convergence": {}})
             info["runtime_s"] += r.runtime_s
             info["numerics"][f"{v:g}"] = plain(r.numerics)
             info["convergence"][f"{v:g}"] = r.convergence
-        for i, p in enumerate(entry["positions"]):
-            snap = {"position": p, "peaks": {m: {"down": float(w[i].max()), "up": float(-w[i].min())}
-                                             for m, (_, w) in curves.items()}, "pairs": {}}
-            for a, b in _pairs(list(res)):
-                snap["pairs"][f"{a} vs {b}"] = discrepancy(curves[a][1][i], curves[b][1][i], x)
-            entry["snapshots"].append(snap)
-        for a, b in _pairs(list(res)):
-            key = f"{a} vs {b}"
-            worst = max(s["pairs"][key]["max_rel"] for s in entry["snapshots"])
-            judged = _judged(a) and _judged(b)
-            both_analytic = methods.get(a).analytic and methods.get(b).analytic
-            limit = (tol.get("analytic") if both_analytic else tol.get("displacement")) if judged else None
-            entry["pairs"][key] = {"worst_max_rel": worst, "tolerance": limit,
-                                   "verdict": verdict(worst, limit)}
+        entry, curves = _run_entry(v, res, tol)
         metrics["runs"].append(entry)
         name = f"deflections_v{v:g}.png"
         figures.deflections(folder / name, v, entry["positions"], curves, case.from_left(np.array(case.interfaces)))
@@ -132,6 +114,28 @@ def case_report(case: Case, folder: Path, bar: Progress | None = None) -> dict:
     return metrics
 
 
+def _run_entry(v: float, res: dict, tol: dict):
+    """One velocity's peaks, pairwise discrepancies and verdicts, on the reference's grid."""
+    base = next((m for m in res if _judged(m)), next(iter(res)))
+    x = res[base].x
+    curves = {m: (x, resample(r, x)) for m, r in res.items()}
+    entry = {"v": v, "positions": res[base].positions.tolist(), "reference": base, "snapshots": [], "pairs": {}}
+    for i, p in enumerate(entry["positions"]):
+        snap = {"position": p, "peaks": {m: {"down": float(w[i].max()), "up": float(-w[i].min())}
+                                         for m, (_, w) in curves.items()}, "pairs": {}}
+        for a, b in _pairs(list(res)):
+            snap["pairs"][f"{a} vs {b}"] = discrepancy(curves[a][1][i], curves[b][1][i], x)
+        entry["snapshots"].append(snap)
+    for a, b in _pairs(list(res)):
+        key = f"{a} vs {b}"
+        worst = max(s["pairs"][key]["max_rel"] for s in entry["snapshots"])
+        judged = _judged(a) and _judged(b)
+        both_analytic = methods.get(a).analytic and methods.get(b).analytic
+        limit = (tol.get("analytic") if both_analytic else tol.get("displacement")) if judged else None
+        entry["pairs"][key] = {"worst_max_rel": worst, "tolerance": limit, "verdict": verdict(worst, limit)}
+    return entry, curves
+
+
 def _pairs(names):
     order = [m for m in names if _judged(m)] + [m for m in names if not _judged(m)]
     return [(a, b) for i, a in enumerate(order) for b in order[i + 1:]]
@@ -142,7 +146,7 @@ def _space_time(case: Case, folder: Path, figs: list) -> None:
         method = methods.get(global_modes.METHOD)
         if method.applicable(case, run.v):
             return
-        _, ms = global_modes.damped_modes(case, global_modes.default_modes(case, run.v))
+        ms = global_modes.damped_modes(case, global_modes.default_modes(case, run.v)).modes
         x = np.linspace(0.0, case.length, SPACE_TIME_POINTS)
         t = np.linspace(0.0, case.load_exit_time * case.load.v / run.v, SPACE_TIME_TIMES)
         w = modal.field(ms, case, run.v, x, t)
@@ -164,21 +168,38 @@ def _parameters(case: Case) -> dict:
 
 
 def _markdown(case: Case, m: dict, figs) -> str:
+    """report.md: one section function a concept."""
     L = [f"# {case.name}", "", case.title, "",
          f"beamjump {m['beamjump_version']}, generated {m['generated']}. Verdict: **{m['verdict'].upper()}**"
          + (f" (tolerances: {', '.join(f'{k} {v:g}' for k, v in m['tolerances'].items())} of the peak)"
-            if m["tolerances"] else " (the case declares no tolerances)"), "",
-         "## Case", "", "| segment | from (m) | length (m) | k (kN/m^2) | v_cr (m/s) |", "|---|---|---|---|---|"]
+            if m["tolerances"] else " (the case declares no tolerances)")]
+    L += _case_section(case, m) + _methods_section(m)
+    for run in m["runs"]:
+        L += _run_section(run, m)
+    L += _spectrum_section(m.get("spectrum")) + _length_section(m.get("length_study"))
+    L += ["", "## Figures", ""]
+    for name, caption in figs:
+        L += [f"![{name}]({name})", "", f"*{caption}*", ""]
+    return "\n".join(L) + "\n"
+
+
+def _case_section(case: Case, m: dict) -> list[str]:
+    L = ["", "## Case", "", "| segment | from (m) | length (m) | k (kN/m^2) | v_cr (m/s) |", "|---|---|---|---|---|"]
     x0 = case.from_left(0.0)
     for i, s in enumerate(m["parameters"]["segments"]):
         L.append(f"| {i} | {x0:g} | {s['length']:g} | {s['k'] / 1e3:g} | {s['critical_velocity']:.1f} |")
         x0 += s["length"]
     p = m["parameters"]
-    L += ["", f"EI = {p['E'] * p['I']:.4g} N m^2, mu = {p['mu']:g} kg/m, P = {p['P'] / 1e3:g} kN, supports "
-          f"{p['supports'][0]}-{p['supports'][1]}, damping {p['damping']['kind']}.", "",
-          "## Methods", "", "| method | run time (s) | numerics per velocity | own error estimate |", "|---|---|---|---|"]
+    return L + ["", f"EI = {p['E'] * p['I']:.4g} N m^2, mu = {p['mu']:g} kg/m, P = {p['P'] / 1e3:g} kN, "
+                f"supports {p['supports'][0]}-{p['supports'][1]}, damping {p['damping']['kind']}."]
+
+
+def _methods_section(m: dict) -> list[str]:
+    L = ["", "## Methods", "", "| method | run time (s) | numerics per velocity | own error estimate |",
+         "|---|---|---|---|"]
     for name, info in m["methods"].items():
-        nums = "; ".join(f"{v}: " + ", ".join(f"{k}={_fmt(x)}" for k, x in d.items()) for v, d in info["numerics"].items())
+        nums = "; ".join(f"{v}: " + ", ".join(f"{k}={_fmt(x)}" for k, x in d.items())
+                         for v, d in info["numerics"].items())
         conv = ", ".join(f"{v}: {_fmt(c)}" for v, c in info["convergence"].items())
         L.append(f"| {name} | {info['runtime_s']:.2f} | {nums} | {conv} |")
     for name, why in m["skipped"].items():
@@ -186,47 +207,53 @@ def _markdown(case: Case, m: dict, figs) -> str:
     if m["warnings"]:
         L += ["", "**Warnings: settings that ran but cannot resolve the problem (the verdict fails):**", ""]
         L += [f"- {text}" for texts in m["warnings"].values() for text in dict.fromkeys(texts)]
-    for run in m["runs"]:
-        L += ["", f"## v = {run['v']:g} m/s", "", "Peaks per snapshot (mm, down / up):", "",
-              "| load at (m) | " + " | ".join(run["snapshots"][0]["peaks"]) + " |",
-              "|---|" + "---|" * len(run["snapshots"][0]["peaks"])]
-        for s in run["snapshots"]:
-            L.append(f"| {s['position']:g} | " + " | ".join(f"{1e3 * q['down']:.3f} / {1e3 * q['up']:.3f}"
-                                                            for q in s["peaks"].values()) + " |")
-        L += ["", "Discrepancies, max |w_a - w_b| / max |w_a| (worst snapshot):", "",
-              "| pair | worst | tolerance | verdict |", "|---|---|---|---|"]
-        for pair, d in run["pairs"].items():
-            L.append(f"| {pair} | {d['worst_max_rel']:.2e} | {_fmt(d['tolerance'])} | {d['verdict']} |")
-        fails = [pair for pair, d in run["pairs"].items() if d["verdict"] == "fail"]
-        for pair in fails:
-            L.append(f"\n*{pair} fails its tolerance.* " + _explain(pair, m))
-    sp = m.get("spectrum")
-    if sp:
-        L += ["", "## Natural frequencies and mode order", "",
-              f"FE ({sp['fe']}) against {sp['count']} analytic global modes, matched by MAC:", "",
-              "| mode | omega analytic (rad/s) | omega FE (rad/s) | relative error | MAC |", "|---|---|---|---|---|"]
-        for row in sp["table"]:
-            L.append(f"| {row['mode']} | {row['omega']:.6g} | {row['omega_fe']:.6g} | {row['relative_error']:.2e} "
-                     f"| {row['mac']:.4f} |")
-        sw = sp["swaps"]
-        L += ["", f"Mode-order swaps: {sw['count']} (lowest swapped analytic mode: {sw['lowest_swapped']}); "
-              f"weakly matched pairs (MAC < 0.9): {len(sw.get('weak', []))}."]
-    ls = m.get("length_study")
-    if ls:
-        L += ["", "## How long must the finite model be?", "",
-              f"Global modes on a finite beam with both halves of length L against the infinite beam, "
-              f"within 20 m of the change, load at -1 and +7 m (1 % target; v_cr of the soft part "
-              f"{ls['v_cr_soft']:.1f} m/s):", "",
-              "| v / v_cr | v (m/s) | damping c | " + " | ".join(f"L = {L:g}" for L in ls["lengths"])
-              + " | L needed |", "|---|---|---|" + "---|" * (len(ls["lengths"]) + 1)]
-        for row in ls["rows"]:
-            cells = [f"{d:.3f}" for d in row["discrepancy"]] + ["-"] * (len(ls["lengths"]) - len(row["discrepancy"]))
-            need = f"{row['required_length']:g} m" if row["required_length"] else f"> {ls['lengths'][-1]:g} m"
-            L.append(f"| {row['factor']:g} | {row['v']:.1f} | {row['c']:.3g} | " + " | ".join(cells) + f" | {need} |")
-    L += ["", "## Figures", ""]
-    for name, caption in figs:
-        L += [f"![{name}]({name})", "", f"*{caption}*", ""]
-    return "\n".join(L) + "\n"
+    return L
+
+
+def _run_section(run: dict, m: dict) -> list[str]:
+    peaks = run["snapshots"][0]["peaks"]
+    L = ["", f"## v = {run['v']:g} m/s", "", "Peaks per snapshot (mm, down / up):", "",
+         "| load at (m) | " + " | ".join(peaks) + " |", "|---|" + "---|" * len(peaks)]
+    for s in run["snapshots"]:
+        L.append(f"| {s['position']:g} | " + " | ".join(f"{1e3 * q['down']:.3f} / {1e3 * q['up']:.3f}"
+                                                        for q in s["peaks"].values()) + " |")
+    L += ["", "Discrepancies, max |w_a - w_b| / max |w_a| (worst snapshot):", "",
+          "| pair | worst | tolerance | verdict |", "|---|---|---|---|"]
+    for pair, d in run["pairs"].items():
+        L.append(f"| {pair} | {d['worst_max_rel']:.2e} | {_fmt(d['tolerance'])} | {d['verdict']} |")
+    for pair in (pair for pair, d in run["pairs"].items() if d["verdict"] == "fail"):
+        L.append(f"\n*{pair} fails its tolerance.* " + _explain(pair, m))
+    return L
+
+
+def _spectrum_section(sp: dict | None) -> list[str]:
+    if not sp:
+        return []
+    L = ["", "## Natural frequencies and mode order", "",
+         f"FE ({sp['fe']}) against {sp['count']} analytic global modes, matched by MAC:", "",
+         "| mode | omega analytic (rad/s) | omega FE (rad/s) | relative error | MAC |", "|---|---|---|---|---|"]
+    for row in sp["table"]:
+        L.append(f"| {row['mode']} | {row['omega']:.6g} | {row['omega_fe']:.6g} | {row['relative_error']:.2e} "
+                 f"| {row['mac']:.4f} |")
+    sw = sp["swaps"]
+    return L + ["", f"Mode-order swaps: {sw['count']} (lowest swapped analytic mode: {sw['lowest_swapped']}); "
+                f"weakly matched pairs (MAC < 0.9): {len(sw.get('weak', []))}."]
+
+
+def _length_section(ls: dict | None) -> list[str]:
+    if not ls:
+        return []
+    L = ["", "## How long must the finite model be?", "",
+         f"Global modes on a finite beam with both halves of length L against the infinite beam, "
+         f"within 20 m of the change, load at -1 and +7 m (1 % target; v_cr of the soft part "
+         f"{ls['v_cr_soft']:.1f} m/s):", "",
+         "| v / v_cr | v (m/s) | damping c | " + " | ".join(f"L = {length:g}" for length in ls["lengths"])
+         + " | L needed |", "|---|---|---|" + "---|" * (len(ls["lengths"]) + 1)]
+    for row in ls["rows"]:
+        cells = [f"{d:.3f}" for d in row["discrepancy"]] + ["-"] * (len(ls["lengths"]) - len(row["discrepancy"]))
+        need = f"{row['required_length']:g} m" if row["required_length"] else f"> {ls['lengths'][-1]:g} m"
+        L.append(f"| {row['factor']:g} | {row['v']:.1f} | {row['c']:.3g} | " + " | ".join(cells) + f" | {need} |")
+    return L
 
 
 def _explain(pair: str, m: dict) -> str:

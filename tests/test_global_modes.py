@@ -114,7 +114,7 @@ def test_response_equals_section_2_on_homogeneous_foundation(supports, damping):
     two = make_case(segs, supports=supports, v=150.0, damping=damping)
     one = make_case([(80.0, 5e6)], supports=supports, v=150.0, damping=damping)
     n = 300
-    _, ms_two = gm.damped_modes(two, n)
+    ms_two = gm.damped_modes(two, n).modes
     ms_one = homogeneous.modes(one, n)
     x = np.linspace(0, 80, 321)
     t = np.array([0.1, 0.27, 0.5, 0.7])

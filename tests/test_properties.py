@@ -29,7 +29,7 @@ def mirror(d):
 
 
 def modes_of(case, n):
-    return global_modes.damped_modes(case, n)[1]
+    return global_modes.damped_modes(case, n).modes
 
 
 @given(case_dicts(segments=st.integers(1, 3), lengths=st.floats(10.0, 60.0)))

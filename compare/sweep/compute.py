@@ -69,7 +69,7 @@ def _modes(case_ref: str, case: Case):
     sw = case.extra["sweep"]
     key = (case_ref, sw["v_max"])
     if key not in _MODES:
-        _, ms = global_modes.damped_modes(case, global_modes.default_modes(case, sw["v_max"]))
+        ms = global_modes.damped_modes(case, global_modes.default_modes(case, sw["v_max"])).modes
         x = grid(case)
         _MODES[key] = (ms, x, ms.shapes(x))
     return _MODES[key]
