@@ -178,9 +178,12 @@ def load_position(case: Case, v: float, times) -> tuple[np.ndarray, np.ndarray]:
 
 
 # The truncation estimate compares the series at N, N/2 and N/4 modes: with an error ~ N^-p,
-# err(N) ~ |w_N - w_N/2| / (2^p - 1), p from the ratio of the two differences (at least
-# MIN_ORDER, where the series is not yet converging), times TRUNCATION_SAFETY.
-MIN_ORDER = 1.0
+# err(N) ~ |w_N - w_N/2| / (2^p - 1), p from the ratio of the two differences, times
+# TRUNCATION_SAFETY. p is kept within [MIN_ORDER, MAX_ORDER]: at most 4, the lowest order the
+# corrected series shows on the bundled cases (4.1 to 5.6, benchmarks/global_modes.py), since
+# an N/4 series short of the asymptotic range fits too high an order (cantilever, 50 modes:
+# 0.5 x the true error unclamped); at least 1 where the series is not converging yet.
+MIN_ORDER, MAX_ORDER = 1.0, 4.0
 TRUNCATION_SAFETY = 2.0
 
 
@@ -221,7 +224,7 @@ def truncation_estimate(w_full, w_half, w_quarter) -> float:
     d1, d2 = np.max(np.abs(w_full - w_half)), np.max(np.abs(w_half - w_quarter))
     if d1 == 0:
         return 0.0
-    order = max(MIN_ORDER, np.log2(d2 / d1)) if d2 > 0 else MIN_ORDER
+    order = min(MAX_ORDER, max(MIN_ORDER, np.log2(d2 / d1))) if d2 > 0 else MIN_ORDER
     return float(TRUNCATION_SAFETY * d1 / (2.0**order - 1.0) / peak)
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.interpolate import CubicHermiteSpline
 
 from cases import Case, CaseError, Method, Option, Solution, default_step_bound, load_wavenumber, resolution
 
@@ -33,6 +34,9 @@ ELEMENTS_PER_WAVELENGTH = 20
 MAX_ELEMENT_SIZE = 0.25
 # Default step: at most a quarter element of load travel per step, and the shared period bound.
 STEP_ELEMENT_FRACTION = 0.25
+# The mesh part of the own estimate (see _own_estimate).
+MAX_MESH_ORDER = 4.0
+MESH_SAFETY = 2.0
 
 OPTIONS = (
     Option("element", "choice", "hermite", "discretisation: Hermite cubics or C2 cubic B-splines",
@@ -51,7 +55,8 @@ OPTIONS = (
            minimum=0.5),
     Option("alpha", "float", 0.0, "HHT alpha (0: average acceleration)", minimum=ALPHA_RANGE[0],
            maximum=ALPHA_RANGE[1]),
-    Option("estimate", "bool", True, "own error estimate from the same run at 2 dt (costs half a run)"),
+    Option("estimate", "bool", True, "own error estimate: the same run at 2 dt and on meshes of 2 h and 4 h "
+           "(costs about 1.25 runs)"),
 )
 
 
@@ -140,6 +145,37 @@ def _snapshots(s: Setup, case: Case, v: float, dt: float, times: np.ndarray):
     return full[:, 0::2], full[:, 1::2], hist.steps
 
 
+def _on_nodes(s: Setup, x, w, slopes) -> np.ndarray:
+    """Snapshots given at nodes x (with slopes) on this set-up's nodes, by the Hermite cubics."""
+    return np.array([CubicHermiteSpline(x, row, d)(s.mesh.x) for row, d in zip(w, slopes)])
+
+
+def _own_estimate(s: Setup, case: Case, v: float, times, w) -> float:
+    """The FE's own error estimate as a fraction of the peak: time step plus mesh.
+
+    Time: Newmark is second order, so the same run at 2 dt differs from this one by about 3
+    times its step error; the whole difference is taken. Mesh: the same dt on meshes of 2 h
+    and 4 h; with an error ~ h^p, err(h) ~ |w_h - w_2h| / (2^p - 1), p fitted from the two
+    differences within [1, MAX_MESH_ORDER] (Hermite cubics converge at order 4), times
+    MESH_SAFETY.
+    """
+    peak = np.abs(w).max()
+    if peak == 0:
+        return 0.0
+    coarse_dt, _, _ = _snapshots(s, case, v, 2 * s.dt, times)
+    time_part = np.abs(w - coarse_dt).max()
+    levels = []
+    for factor in (2, 4):
+        h = factor * s.h
+        coarse = Setup(s.options, h, s.dt, s.beta, s.gamma,
+                       system(case, h, s.options["element"], s.options["mass"], s.options["foundation"]))
+        wc, sc, _ = _snapshots(coarse, case, v, s.dt, times)
+        levels.append(_on_nodes(s, coarse.mesh.x, wc, sc))
+    d1, d2 = np.abs(w - levels[0]).max(), np.abs(levels[0] - levels[1]).max()
+    order = min(MAX_MESH_ORDER, max(1.0, np.log2(d2 / d1))) if d1 > 0 and d2 > 0 else 1.0
+    return float((time_part + MESH_SAFETY * d1 / (2.0**order - 1.0)) / peak)
+
+
 class FiniteElements(Method):
     name = METHOD
     summary = ("Hermite-cubic (or C2 spline) FE, consistent or lumped mass, consistent or nodal "
@@ -152,14 +188,7 @@ class FiniteElements(Method):
     def _solve(self, case, run, options, times):
         s = setup(case, run.v, options)
         w, slopes, steps = _snapshots(s, case, run.v, s.dt, times)
-        change = None
-        if s.options["estimate"]:
-            # Newmark is second order in dt: the same run at 2 dt differs by about 3 times the
-            # step error of this one, a conservative estimate that also carries the mesh's
-            # share of the dispersion error seen through the time step
-            coarse, _, _ = _snapshots(s, case, run.v, 2 * s.dt, times)
-            peak = np.abs(w).max()
-            change = float(np.abs(w - coarse).max() / peak) if peak > 0 else 0.0
+        change = _own_estimate(s, case, run.v, times, w) if s.options["estimate"] else None
         warned = resolution.element_size(case, run.v, float(s.mesh.h.max()), METHOD) + \
             resolution.time_step(case, run.v, s.dt, METHOD)
         return Solution(x=s.mesh.x, w=w, convergence=change, warnings=warned, extra={"slopes": slopes},

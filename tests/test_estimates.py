@@ -1,6 +1,6 @@
-"""Each method's own error estimate against its true error on the shipped case studies: at
-least the true error (it does not flatter) and within 10 times it (it is informative). The
-truth is the global modes with three times their default modes."""
+"""Each method's own error estimate against its true error on every shipped run: at least the
+true error (it does not flatter) and within 10 times it (it is informative). The truth is the
+global modes with three times their default modes."""
 import numpy as np
 import pytest
 
@@ -9,8 +9,10 @@ from analytic import global_modes
 from compare import methods
 from compare.metrics import resample
 
-RUNS = [(name, i) for name in ("case_study_1", "case_study_2") for i in range(2)]
-ESTIMATING = ("global-modes", "half-beams", "fem")
+RUNS = [(name, i) for name in cases.bundled_names() for i, _ in enumerate(cases.load(name).runs)]
+ESTIMATING = ("global-modes", "half-beams", "fem", "homogeneous")
+CHECKS = [(name, i, m) for name, i in RUNS for m in ESTIMATING
+          if methods.get(m).applicable(cases.load(name), cases.load(name).runs[i].v) is None]
 
 
 @pytest.fixture(scope="module")
@@ -24,8 +26,7 @@ def truths():
     return out
 
 
-@pytest.mark.parametrize("method", ESTIMATING)
-@pytest.mark.parametrize("name,i", RUNS)
+@pytest.mark.parametrize("name,i,method", CHECKS)
 def test_own_estimate_bounds_the_true_error_within_a_factor_10(name, i, method, truths):
     case = cases.load(name)
     run = case.runs[i]

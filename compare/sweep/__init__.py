@@ -30,8 +30,13 @@ from .persist import write_outputs
 
 __all__ = ["DX", "DX_LOAD", "KEYS", "conclusions", "findings", "local_maxima", "main", "maxima", "point",
            "regions", "run_sweep", "spot_check", "velocities", "write_outputs"]
-# The methods that check the global-modes maxima at a few velocities.
-SPOT_METHODS = ("half-beams", "fem")
+# The sweep's own maxima come from step-propagated global modes (compute.py); every other
+# method that solves the same finite beam checks them at a few velocities.
+REFERENCE = "global-modes"
+
+
+def spot_methods() -> list[str]:
+    return [name for name, m in methods.REGISTRY.items() if m.judged and name != REFERENCE]
 
 
 def run_sweep(case_ref: str, out: Path, workers: int = 2, scheduler: str | None = None,
@@ -67,12 +72,10 @@ def spot_check(case_ref: str, v: float, reference: dict) -> dict:
     run = Run(v, tuple(float(p) for p in positions))
     peak = max(reference[k] for k in KEYS if reference[k] is not None)
     result = {"v": v}
-    for name in SPOT_METHODS:
+    for name in spot_methods():
         method = methods.get(name)
-        why = method.applicable(case, v)
-        if why:
-            result[name] = why
-            continue
+        if method.applicable(case, v):
+            continue  # cannot represent this case: no check, and nothing to report
         declared = {o.name for o in method.options}
         # the output grid where a method has one; no self-estimate (the reference is there)
         opts = {k: val for k, val in (("points", x.size), ("estimate", False)) if k in declared}
