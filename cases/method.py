@@ -14,15 +14,19 @@ To implement a method:
    if it is closed-form or semi-analytical (those pairs use the ``analytic`` tolerance).
 3. Declare what it can represent: ``supports`` (allowed (left, right) pairs, or None for
    any), ``damping`` (kinds), ``segments`` ((fewest, most); most None for any number), and
-   ``static`` (True if v = 0 is meaningful). Conditions the declarations cannot say go in
-   :meth:`Method._applicability`, which returns the reason or None.
+   ``static`` (True if v = 0 is meaningful); ``instead`` says where to go otherwise.
+   Conditions the declarations cannot say (a speed without a steady state, a foundation
+   that is not homogeneous) go in :meth:`Method._applicability` ``(case, v, options)``,
+   which returns the reason or None. Reports and sweeps call :meth:`Method.applicable`
+   before computing; :meth:`Method.solve` raises :class:`NotApplicable` with the reason.
 4. Declare ``options``: a tuple of :class:`Option` (name, kind, default, range, one-line
    doc). A default of None means "computed from the case" and the doc says how.
 5. Implement :meth:`Method._solve` ``(case, run, options, times) -> Solution``. ``options``
    arrive validated and complete; ``times`` are the instants at which the load stands at
-   each of the run's positions. Return x from the left end, the snapshots, the numerics
-   actually used, the method's own error estimate and any resolution warnings
-   (:mod:`cases.resolution` has the shared checks).
+   each of the run's positions. Return a :class:`Solution`: x from the left end, the
+   snapshots, the numerics actually used, the method's own error estimate (a fraction of
+   the peak that bounds the true error) and any resolution warnings (:mod:`cases.resolution`
+   has the shared checks).
 
 The base class does the rest: the timer, the option validation, the applicability,
 velocity and position checks, the time grid, warnings and the :class:`RunResult`.

@@ -98,7 +98,8 @@ def integrate(sysm: System, load, dt: float, t_end: float, snapshot_times=(), be
 
 def march(sysm: System, load, dt: float, t_end: float, observers, beta: float, gamma: float,
           alpha: float = 0.0) -> int:
-    """The step loop: every observer's ``step(t1, dt, u, v, u_new, v_new)`` after each step (t1 its end).
+    """The step loop: every observer's ``step(t1, dt, u, v, u_new, v_new)`` after each step
+    (t1 the step's end).
     Returns the number of steps."""
     K, M, C = sysm.K, sysm.M, sysm.C
     n = K.shape[0]

@@ -1,6 +1,7 @@
 """Property tests: symmetry, limiting cases, linearity, energy, agreement between methods
 and bad input, over drawn admissible cases (hypothesis; profiles in conftest.py)."""
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -61,14 +62,16 @@ def test_fem_and_half_beams_mirror_symmetry(d):
     v = case.load.v
     pos = [case.from_left(0.3 * case.length)]
     twin_pos = [twin.from_left(case.length - case.to_left(pos[0]))]
-    opts = {"element_size": 1.0}
-    fa = fem_solve.solve(case, cases.Run(v, tuple(pos)), opts)
-    fb = fem_solve.solve(twin, cases.Run(v, tuple(twin_pos)), opts)
+    opts = {"element_size": 1.0, "estimate": False}
+    with warnings.catch_warnings():  # coarse on purpose: symmetry holds at any resolution
+        warnings.simplefilter("ignore", cases.ResolutionWarning)
+        fa = fem_solve.solve(case, cases.Run(v, tuple(pos)), opts)
+        fb = fem_solve.solve(twin, cases.Run(v, tuple(twin_pos)), opts)
+        ha = half_beams.solve(case, cases.Run(v, tuple(pos)), {"modes": 60, "points": 81, "dt": 4e-4})
+        hb = half_beams.solve(twin, cases.Run(v, tuple(twin_pos)), {"modes": 60, "points": 81, "dt": 4e-4})
     # to round-off: mirrored banded factorisations and load positions differ in the last bits,
     # and thousands of Newmark steps amplify that to ~1e-9 (found by the deep profile)
     assert np.allclose(fa.w, fb.w[:, ::-1], rtol=0, atol=1e-7 * np.abs(fa.w).max())
-    ha = half_beams.solve(case, cases.Run(v, tuple(pos)), {"modes": 60, "points": 81, "dt": 4e-4})
-    hb = half_beams.solve(twin, cases.Run(v, tuple(twin_pos)), {"modes": 60, "points": 81, "dt": 4e-4})
     assert np.allclose(ha.w, hb.w[:, ::-1], rtol=0, atol=1e-7 * np.abs(ha.w).max())
 
 
