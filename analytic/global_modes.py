@@ -324,6 +324,7 @@ class GlobalModes(Method):
     summary = ("Section 3.1: exact global modes of the multi-segment beam (Wittrick-Williams, double "
                "precision, any number of modes and segments), closed-form Duhamel, quasi-static correction")
     style = dict(color="k", lw=1.6, ls="-")
+    entries = frozenset({"rest", "steady"})
     options = (Option("modes", "int", None, MODES_DOC.format(factor=MODE_FACTOR), minimum=1), POINTS,
                STATIC_CORRECTION)
 

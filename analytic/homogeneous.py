@@ -108,6 +108,7 @@ class Homogeneous(Method):
     summary = ("Section 2: modal solution of the finite beam on a uniform foundation, Duhamel (8) "
                "in closed form, free vibration after the load leaves")
     style = dict(color="tab:purple", lw=1.0, ls="--")
+    entries = frozenset({"rest", "steady"})
     supports = frozenset(_FAMILIES)
     instead = "Section 2 has closed forms for pinned-pinned, clamped-clamped and cantilevers; use global-modes"
     options = (Option("modes", "int", None, MODES_DOC.format(factor=MODE_FACTOR), minimum=1), POINTS)

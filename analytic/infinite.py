@@ -144,6 +144,7 @@ class InfiniteBeam(Method):
     judged = False  # a beam without supports: a reference, not the same problem
     segments = (2, 2)
     damping = frozenset({"none", "viscous"})
+    entries = frozenset({"rest", "steady"})  # an infinite beam is in the steady state at any entry
     options = (POINTS,
                Option("omega_max", "float", None, "highest frequency summed, rad/s (default: 8 x max(v beta "
                       "sqrt 2, sqrt(k/mu)))", positive=True),

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cases import Case, CaseError
+from cases.steady import entry_sides
 
 from . import duhamel, statics
 
@@ -69,6 +70,16 @@ class ModeSet:
         return out
 
 
+def exponential_integral(e, sigma, l):
+    """int_0^l exp(e + sigma s) ds for complex arrays, written so that no factor exceeds 1
+    when Re e <= 0 and Re(e + sigma l) <= 0 (both ends of a scaled product)."""
+    sl = sigma * l
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        small = np.exp(e) * l * duhamel.phi1(np.where(sl.real < 1.0, sl, 0.0))
+        large = (np.exp(e + sl) - np.exp(e)) / np.where(sl.real < 1.0, 1.0, sigma)
+    return np.where(sl.real < 1.0, small, large)
+
+
 def square_integral(seg: SegmentTerms) -> np.ndarray:
     """int phi^2 dx over the segment for every mode, in closed form: (N,).
 
@@ -83,13 +94,43 @@ def square_integral(seg: SegmentTerms) -> np.ndarray:
         c2 = np.conj(c) if conj else c
         sigma = r[:, :, None] + r2[:, None, :]
         e = -(r * a)[:, :, None] - (r2 * a)[:, None, :]
-        sl = sigma * l
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            small = np.exp(e) * l * duhamel.phi1(np.where(sl.real < 1.0, sl, 0.0))
-            large = (np.exp(e + sl) - np.exp(e)) / np.where(sl.real < 1.0, 1.0, sigma)
-        integral = np.where(sl.real < 1.0, small, large)
-        total += 0.5 * np.einsum("nm,nk,nmk->n", c, c2, integral).real
+        total += 0.5 * np.einsum("nm,nk,nmk->n", c, c2, exponential_integral(e, sigma, l)).real
     return total
+
+
+def projection(modes: ModeSet, mu: float, amp, rho, x_ref: float, lo: float, hi: float) -> np.ndarray:
+    """mu int_lo^hi phi_j(x) Re sum_r amp_r exp(rho_r (x - x_ref)) dx for every mode: (N,).
+
+    The modal coordinate of an initial field given as exponentials (unit modal mass), in
+    closed form segment by segment with Re(A) Re(B) = (Re(AB) + Re(A conj B)) / 2. Each field
+    term must decay away from x_ref over [lo, hi], as the steady state's do on their side.
+    """
+    amp, rho = np.asarray(amp, complex), np.asarray(rho, complex)
+    total = np.zeros(modes.count)
+    for seg in modes.segments:
+        a, b = max(seg.x0, lo), min(seg.x1, hi)
+        if b <= a:
+            continue
+        for conj in (False, True):
+            A, R = (np.conj(amp), np.conj(rho)) if conj else (amp, rho)
+            # exponent at x = a: rho_m (a - x0 - anchor_m) + R (a - x_ref); slope rho_m + R
+            e = (seg.rho * (a - seg.x0 - seg.anchor))[:, :, None] + (R * (a - x_ref))[None, None, :]
+            sigma = seg.rho[:, :, None] + R[None, None, :]
+            total += 0.5 * np.einsum("nm,k,nmk->n", seg.c, A, exponential_integral(e, sigma, b - a)).real
+    return mu * total
+
+
+def initial_state(modes: ModeSet, case: Case, v: float) -> tuple[np.ndarray, np.ndarray]:
+    """(q, q') of every mode at t = 0: zero from rest; the projection of the steady field and
+    its velocity (:func:`cases.steady.entry_sides`) for ``entry = "steady"``, in the units of
+    :func:`coordinates` (which carry P)."""
+    if case.load.entry != "steady":
+        return np.zeros(modes.count), np.zeros(modes.count)
+    q0, dq0 = np.zeros(modes.count), np.zeros(modes.count)
+    for side in entry_sides(case, v):
+        q0 += projection(modes, case.beam.mu, side.amp, side.rho, case.load_start, side.lo, side.hi)
+        dq0 += projection(modes, case.beam.mu, side.amp_t, side.rho, case.load_start, side.lo, side.hi)
+    return q0, dq0
 
 
 def modal_damping(case: Case, omega2: np.ndarray, method: str) -> np.ndarray:
@@ -167,7 +208,12 @@ def coordinates(modes: ModeSet, case: Case, v: float, times) -> np.ndarray:
             qf, _ = duhamel.free(qe[:, None], dqe[:, None], modes.a[:, None], modes.omega2[:, None],
                                  tau[off][None, :] - span)
             q[:, off] += qf
-    return case.load.P * q
+    out = case.load.P * q
+    if case.load.entry == "steady":  # the track already moving: the initial state vibrates freely
+        q0, dq0 = initial_state(modes, case, v)
+        out += duhamel.free(q0[:, None], dq0[:, None], modes.a[:, None], modes.omega2[:, None],
+                            np.maximum(times, 0.0)[None, :])[0]
+    return out
 
 
 def load_position(case: Case, v: float, times) -> tuple[np.ndarray, np.ndarray]:
@@ -251,7 +297,8 @@ def coordinates_on_grid(modes: ModeSet, case: Case, v: float, dt: float, steps: 
         Qq, Qv = duhamel.forced(s, 0.0, modes.a[:, None], modes.omega2[:, None], dt)
         passes.append((seg, s, e0, t_in + t_start, t_out + t_start, seg.c * Qq, seg.c * Qv))
     out = np.zeros((N if project is None else project.shape[0], steps + 1))
-    q, qd = np.zeros(N), np.zeros(N)
+    q, qd = initial_state(modes, case, v)
+    out[:, 0] = q if project is None else project @ q
     P = case.load.P
     for k in range(steps):
         t0, t1 = k * dt, (k + 1) * dt

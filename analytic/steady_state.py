@@ -24,49 +24,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from cases import Beam, Case, CaseError, Method, Option, Solution, critical_velocity
+from cases import Beam, CaseError, Method, Option, Solution
+from cases.steady import deflection, roots
 
 from .options import POINTS
 
 METHOD = "steady-state"
-
-
-def roots(beam: Beam, k: float, v: float, c: float = 0.0, radiation: bool = False):
-    """The four roots of Q and their side: (r, ahead) with ahead[i] true where r_i decays for xi > 0."""
-    if k <= 0:
-        raise CaseError(f"{METHOD}: k must be positive for a steady state, got {k!r}")
-    EI, mu = beam.EI, beam.mu
-    r = np.roots([1.0, 0.0, mu * v * v / EI, -c * v / EI, k / EI]).astype(complex)
-    vcr = critical_velocity(beam, k)
-    if c == 0.0 and abs(v / vcr - 1.0) <= 1e-10:
-        raise CaseError(f"{METHOD}: v = {v:g} m/s is the critical velocity {vcr:g} m/s; "
-                        "the undamped response is unbounded there")
-    if c == 0.0 and v > vcr:
-        if not radiation:
-            raise CaseError(f"{METHOD}: no steady state without damping at v = {v:g} m/s "
-                            f">= v_cr = {vcr:g} m/s (add damping c, or request the radiation limit)")
-        r = 1j * r.imag  # above v_cr all four roots lie on the imaginary axis
-        dQ = 4 * EI * r**3 + 2 * mu * v * v * r
-        ahead = (v * r / dQ).real < 0  # d(Re r)/dc: the half-plane each root enters as c -> 0+
-    else:
-        ahead = r.real < 0
-    if ahead.sum() != 2:
-        raise CaseError(f"{METHOD}: root classification failed at v = {v:g} m/s (roots {r})")
-    return r, ahead
-
-
-def deflection(beam: Beam, k: float, v: float, c: float, P: float, xi, radiation: bool = False):
-    """w(xi), xi = x - v t (m, ahead of the load positive), downward positive."""
-    xi = np.asarray(xi, float)
-    r, ahead = roots(beam, k, v, c, radiation)
-    dQ = 4 * beam.EI * r**3 + 2 * beam.mu * v * v * r - c * v
-    out = np.zeros(xi.shape)
-    front = xi >= 0
-    with np.errstate(over="ignore"):
-        terms = np.exp(r[:, None] * xi.ravel()[None, :]) / dQ[:, None]
-    terms = terms.reshape((4,) + xi.shape)
-    out = np.where(front, P * terms[ahead].sum(axis=0).real, -P * terms[~ahead].sum(axis=0).real)
-    return out
+__all__ = ["METHOD", "SteadyState", "deflection", "extremes", "roots", "solve", "steady_state_exists"]
 
 
 def extremes(beam: Beam, k: float, v: float, c: float, P: float, radiation: bool = False):
@@ -131,6 +95,7 @@ class SteadyState(Method):
     style = dict(color="0.6", lw=0.8, ls="-")
     judged = False  # a beam without supports: a reference, not the same problem
     static = True
+    entries = frozenset({"rest", "steady"})  # the steady entry's field is this method's answer
     damping = frozenset({"none", "viscous"})
     options = (POINTS, Option("radiation", "bool", False, "undamped radiation limit (c -> 0+) above v_cr"))
 

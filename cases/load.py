@@ -18,6 +18,7 @@ _TOP_KEYS = {"name", "title", "beam", "foundation", "supports", "load", "damping
              "tolerances", "report", "sweep", "spectrum"}
 TOLERANCES = {"displacement", "analytic", "frequency"}
 _REQUIRED = ("beam", "foundation", "supports")  # [load] only where a load is needed
+ENTRIES = ("rest", "steady")
 DEFAULT_SWEEP_EXCLUDE = 20.0  # m next to each support left out of a sweep's maxima
 
 
@@ -71,8 +72,34 @@ def from_dict(data: dict, default_name: str = "case") -> Case:
                 numerics=_numerics(data.get("numerics", {})),
                 tolerances=_tolerances(data.get("tolerances", {})), extra=_extra(data))
     _check_positions(case)
+    if case.load is not None and case.load.entry == "steady":
+        check_steady_entry(case, case.load.v)
     return case
 
+
+def check_steady_entry(case: Case, v: float) -> None:
+    """A steady entry needs a start inside a segment and a steady state there at v."""
+    from .steady import roots
+
+    load = case.load
+    if load.start is None:
+        raise CaseError("load.start: a steady entry needs a start inside a segment (the steady field "
+                        "is centred on it), got none")
+    x = case.to_left(load.start)
+    edges = case.edges
+    tol = 1e-9 * case.length
+    if any(abs(x - e) <= tol for e in edges):
+        raise CaseError(f"load.start: a steady entry needs a start inside a segment, got {load.start} m, "
+                        "on a stiffness change or an end")
+    if case.damping.kind not in ("none", "viscous"):
+        raise CaseError(f"load.entry: a steady entry needs damping none or c (the infinite beam's), got "
+                        f"{case.damping.kind}")
+    k = case.foundation[case.segment_at(x)].k
+    try:
+        roots(case.beam, k, v, case.damping.c)
+    except CaseError as exc:
+        raise CaseError(f"load.entry: no steady state to enter from at v = {v:g} m/s on k = {k:g} N/m^2 "
+                        f"({exc})") from None
 
 # -- sections -----------------------------------------------------------------
 def _beam(b) -> Beam:
@@ -101,13 +128,16 @@ def _supports(sp) -> Supports:
 
 def _load(ld) -> Load:
     _table(ld, "load")
-    _keys(ld, {"P", "v", "start", "direction"}, "load")
+    _keys(ld, {"P", "v", "start", "direction", "entry"}, "load")
     direction = _string(ld, "direction", "load", default="right")
     if direction not in ("right", "left"):
         raise CaseError(f"load.direction: must be 'right' or 'left', got {direction!r}")
     start = _number(ld, "start", "load", minimum=-math.inf) if "start" in ld else None
+    entry = _string(ld, "entry", "load", default="rest")
+    if entry not in ENTRIES:
+        raise CaseError(f"load.entry: must be one of {', '.join(ENTRIES)}, got {entry!r}")
     return Load(P=_number(ld, "P", "load", minimum=-math.inf), v=_number(ld, "v", "load"),
-                start=start, direction=1 if direction == "right" else -1)
+                start=start, direction=1 if direction == "right" else -1, entry=entry)
 
 
 def _tolerances(tol) -> dict:

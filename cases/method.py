@@ -52,10 +52,12 @@ import difflib
 import math
 import time
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from . import resolution
+from .load import check_steady_entry
 from .model import Case, CaseError, Run
 from .result import RunResult
 
@@ -173,6 +175,7 @@ class Method:
     damping: frozenset = frozenset({"none", "viscous", "log_decrement"})
     segments: tuple[int, int | None] = (1, None)
     static: bool = False
+    entries: frozenset = frozenset({"rest"})  # initial states it can start from (``[load] entry``)
     instead: str = ""  # where to go for cases outside the declarations (appended to refusals)
 
     # -- declarations turned into checks ----------------------------------------------
@@ -221,6 +224,9 @@ class Method:
         if case.damping.kind not in self.damping:
             return (f"{self.name}: damping kind {case.damping.kind!r} cannot be represented "
                     f"(allowed: {', '.join(sorted(self.damping))})")
+        if case.load.entry not in self.entries:
+            return (f"{self.name}: entry {case.load.entry!r} cannot be represented "
+                    f"(allowed: {', '.join(sorted(self.entries))})")
         return self._applicability(case, v, options)
 
     def _applicability(self, case: Case, v: float | None, options: dict | None = None) -> str | None:
@@ -247,7 +253,12 @@ class Method:
                 raise CaseError(f"positions: {p} m lies outside the beam [{lo}, {hi}] m "
                                 "(positions are relative to the first stiffness change)")
         times = np.array([case.time_at(p, v) for p in run.positions]) if v > 0 else np.zeros(len(run.positions))
+        entry_warnings = ()
+        if case.load.entry == "steady":
+            check_steady_entry(case, v)  # at this run's speed
+            entry_warnings = resolution.entry(case, v, self.name) if self.judged else ()
         sol = self._solve(case, run, opts, times)
+        sol = replace(sol, warnings=tuple(sol.warnings) + entry_warnings)
         for text in sol.warnings:
             warnings.warn(text, ResolutionWarning, stacklevel=2)
         x = np.asarray(sol.x, float)
@@ -266,6 +277,7 @@ class Method:
                 "analytic": self.analytic,
                 "supports": None if self.supports is None else sorted(f"{a}-{b}" for a, b in self.supports),
                 "damping": sorted(self.damping), "segments": list(self.segments), "static": self.static,
+                "entries": sorted(self.entries),
                 "options": [{"name": o.name, "kind": o.kind, "default": o.default, "accepts": o.describe(),
                              "doc": o.doc} for o in self.options]}
 

@@ -58,13 +58,16 @@ class Load:
     """A constant force P (N, downward positive) moving at speed v (m/s).
 
     ``start`` is where the load enters, measured from the first stiffness change
-    (``None``: the end it enters from); ``direction`` is +1 (moving right) or -1.
+    (``None``: the end it enters from); ``direction`` is +1 (moving right) or -1. ``entry``
+    is the state of the beam at t = 0: at rest, or the steady state of the load moving on an
+    infinite beam with the stiffness and damping of the start's segment (``"steady"``).
     """
 
     P: float
     v: float
     start: float | None = None
     direction: int = 1
+    entry: str = "rest"  # "rest": the beam at rest at t = 0; "steady": in the steady state (cases.steady)
 
 
 @dataclass(frozen=True)

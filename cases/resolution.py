@@ -29,6 +29,9 @@ ELEMENT_FRACTION = 0.25
 # Modes must reach at least this multiple of the load wavenumber: mode j has wavenumber
 # about j pi / length, and the quasi-static correction needs the load's own band resolved.
 MODE_WAVENUMBER_FACTOR = 2.0
+# A steady entry's field must have decayed to this fraction of its value under the load at
+# the ends of the start's segment (beyond them the finite beam cannot carry it).
+ENTRY_RESIDUAL = 1e-6
 
 
 def shortest_wavelength(case: Case, v: float) -> float:
@@ -55,6 +58,18 @@ def element_size(case: Case, v: float, h: float, method: str) -> tuple[str, ...]
     if h > ELEMENT_FRACTION * lam:
         return (f"{method}: elements of {h:.3g} m are longer than {ELEMENT_FRACTION:g} of the shortest "
                 f"excited wavelength {lam:.3g} m: the deflection cannot be resolved in space",)
+    return ()
+
+
+def entry(case: Case, v: float, method: str) -> tuple[str, ...]:
+    """A steady entry whose field has not decayed at its segment's ends."""
+    from .steady import entry_residual
+
+    residual = entry_residual(case, v)
+    if residual > ENTRY_RESIDUAL:
+        return (f"{method}: the steady entry's field is still {residual:.2g} of its value under the load at "
+                f"the ends of its segment (above {ENTRY_RESIDUAL:g}): start further from the supports and "
+                "stiffness changes, or add damping",)
     return ()
 
 

@@ -81,14 +81,15 @@ def hht_parameters(alpha: float, beta=None, gamma=None) -> tuple[float, float]:
 
 
 def integrate(sysm: System, load, dt: float, t_end: float, snapshot_times=(), beta=None, gamma=None,
-              alpha=0.0, energy: bool = False) -> History:
-    """Integrate from rest over [0, t_end] with step dt under the moving ``load``: snapshots at
-    ``snapshot_times``, the envelope of w, and (``energy``) the discrete energy at every step."""
+              alpha=0.0, energy: bool = False, initial=None) -> History:
+    """Integrate over [0, t_end] with step dt under the moving ``load``, from rest or from
+    ``initial`` = (u, v) on the free DOFs: snapshots at ``snapshot_times``, the envelope of w,
+    and (``energy``) the discrete energy at every step."""
     beta, gamma = hht_parameters(alpha, beta, gamma)
     snaps = Snapshots(snapshot_times, sysm.K.shape[0])
     env = Envelope(sysm)
     observers = [snaps, env] + ([Energy(sysm)] if energy else [])
-    steps = march(sysm, load, dt, t_end, observers, beta, gamma, alpha)
+    steps = march(sysm, load, dt, t_end, observers, beta, gamma, alpha, initial)
     if not snaps.complete:
         raise RuntimeError(f"fem: snapshots after t = {steps * dt} s were not reached (a bug)")
     w_max, w_min = env.nodal()
@@ -97,7 +98,7 @@ def integrate(sysm: System, load, dt: float, t_end: float, snapshot_times=(), be
 
 
 def march(sysm: System, load, dt: float, t_end: float, observers, beta: float, gamma: float,
-          alpha: float = 0.0) -> int:
+          alpha: float = 0.0, initial=None) -> int:
     """The step loop: every observer's ``step(t1, dt, u, v, u_new, v_new)`` after each step
     (t1 the step's end).
     Returns the number of steps."""
@@ -110,13 +111,14 @@ def march(sysm: System, load, dt: float, t_end: float, observers, beta: float, g
     chol = scipy.linalg.cholesky_banded(to_banded(Keff), lower=False)
     steps = int(np.ceil(t_end / dt - 1e-6))
     load_idx, load_val = load.table(dt * np.arange(steps + 1))
-    u, v = np.zeros(n), np.zeros(n)
+    u, v = (np.zeros(n), np.zeros(n)) if initial is None else (np.array(initial[0]), np.array(initial[1]))
     F_old = np.zeros(n + 1)  # the last slot is a sink for unused load entries
     F_new = np.zeros(n + 1)
     np.add.at(F_old, load_idx[0], load_val[0])  # add.at: several loads may share a DOF
     F_old[n] = 0.0
-    # initial acceleration from rest: M a(0) = F(0) (zero on DOFs without inertia)
-    acc = _initial_acceleration(M, F_old[:n])
+    # initial acceleration: M a(0) = F(0) - K u(0) - C v(0) (zero on DOFs without inertia)
+    residual = F_old[:n] if initial is None else F_old[:n] - K @ u - (0.0 if C is None else C @ v)
+    acc = _initial_acceleration(M, residual)
     for step in range(steps):
         np.add.at(F_new, load_idx[step + 1], load_val[step + 1])
         F_new[n] = 0.0

@@ -21,6 +21,7 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
 from cases import Case, CaseError, Method, Option, Solution, default_step_bound, load_wavenumber, resolution
+from cases.steady import entry_field
 
 from . import assembly, mesh as meshing, splines
 from .loads import LOAD_KINDS, MovingLoad
@@ -130,11 +131,26 @@ def setup(case: Case, v: float, options: dict | None = None) -> Setup:
     return Setup(opts, h, dt, beta, gamma, system(case, h, opts["element"], opts["mass"], opts["foundation"]))
 
 
+def initial_state(s: Setup, case: Case, v: float):
+    """(u, v) on the free DOFs at t = 0: None from rest; for ``entry = "steady"`` the Hermite
+    interpolant of the steady field and of its velocity (w and w' at every node)."""
+    if case.load.entry != "steady":
+        return None
+    x = s.mesh.x
+    state = []
+    for which in (0, 1):  # displacement, velocity
+        nodal = np.zeros(s.mesh.n_dofs)
+        nodal[0::2] = entry_field(case, v, x)[which]
+        nodal[1::2] = entry_field(case, v, x, derivative=1)[which]
+        state.append(nodal[s.system.free])
+    return tuple(state)
+
+
 def _snapshots(s: Setup, case: Case, v: float, dt: float, times: np.ndarray):
     """w and w' at the nodes (mesh.x) at each time, and the number of steps."""
     sysm = s.system
     hist = integrate(sysm, s.moving_load(case, v), dt, float(times.max()) if times.size else 0.0, times,
-                     beta=s.beta, gamma=s.gamma, alpha=s.options["alpha"])
+                     beta=s.beta, gamma=s.gamma, alpha=s.options["alpha"], initial=initial_state(s, case, v))
     order = np.argsort(times, kind="stable")
     if sysm.observe is not None:
         u = np.zeros((times.size, sysm.free.size))
@@ -183,7 +199,14 @@ class FiniteElements(Method):
     style = dict(color="tab:red", lw=1.0, ls=":")
     analytic = False
     damping = frozenset({"none", "viscous", "rayleigh"})
+    entries = frozenset({"rest", "steady"})
     options = OPTIONS
+
+    def _applicability(self, case, v, options=None):
+        if case.load.entry == "steady" and (options or {}).get("element") == "spline":
+            return (f"{METHOD}: a steady entry is interpolated by the Hermite element's nodal values and "
+                    "slopes; the spline element starts from rest only (use element = hermite)")
+        return None
 
     def _solve(self, case, run, options, times):
         s = setup(case, run.v, options)
