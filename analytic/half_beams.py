@@ -96,6 +96,7 @@ class HalfBeams(Method):
     summary = ("Section 3.2: two half-beams with their own modes joined by junction force and moment; "
                "O(modes) per step, quasi-static correction, Richardson in dt")
     style = dict(color="tab:blue", lw=1.2, ls="--")
+    entries = frozenset({"rest", "steady"})
     segments = (2, 2)
     supports = frozenset((a, b) for a in ("pinned", "clamped") for b in ("pinned", "clamped"))
     instead = ("outer ends pinned or clamped and one stiffness change (Section 3.2); use global-modes "

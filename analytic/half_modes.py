@@ -18,6 +18,7 @@ from functools import cached_property
 import numpy as np
 
 from cases import Case, Load, Segment, Supports, free_dofs
+from cases.steady import entry_sides
 
 from . import duhamel, homogeneous, modal, segments
 
@@ -182,30 +183,92 @@ def rigid_coordinate(half: Half, case: Case, v: float, times, pass_):
 
 
 def load_coordinates(half: Half, case: Case, v: float, times) -> np.ndarray:
-    """The moving load's part of every modal coordinate (all modes, rigid first): (N, T)."""
-    out = np.zeros((half.omega2.size, np.size(times)))
+    """The moving load's part of every modal coordinate (all modes, rigid first), with the
+    free vibration of the initial state: (N, T)."""
+    times = np.asarray(times, float)
+    out = initial_vibration(half, case, v, times)
     lc = local_case(half, case, v)
     if lc is None:
         return out
-    q = modal.coordinates(half.modes, lc[0], v, np.asarray(times, float) - lc[1])
+    q = modal.coordinates(half.modes, lc[0], v, times - lc[1])
     if half.rigid is None:
-        return q
-    return np.vstack([rigid_coordinate(half, case, v, times, lc)[None, :], q])
+        return out + q
+    return out + np.vstack([rigid_coordinate(half, case, v, times, lc)[None, :], q])
 
 
 def load_junction_history(half: Half, case: Case, v: float, steps: int, dt: float) -> np.ndarray:
-    """Junction (w, w') (2, steps) at t_1 .. t_steps from the moving load alone, all modes,
-    propagated step by step (:func:`analytic.modal.coordinates_on_grid`)."""
+    """Junction (w, w') (2, steps) at t_1 .. t_steps from the moving load and the initial
+    state alone, all modes, the load's part propagated step by step
+    (:func:`analytic.modal.coordinates_on_grid`)."""
+    grid = dt * np.arange(1, steps + 1)
+    out = _junction_projection(half, initial_vibration(half, case, v, grid))
     lc = local_case(half, case, v)
     if lc is None:
-        return np.zeros((2, steps))
+        return out
     r = 1 if half.rigid is not None else 0
     project = np.stack([half.phi_j[r:], half.dphi_j[r:]])
-    out = modal.coordinates_on_grid(half.modes, lc[0], v, dt, steps, project, t_start=lc[1])[:, 1:]
+    out = out + modal.coordinates_on_grid(half.modes, lc[0], v, dt, steps, project, t_start=lc[1])[:, 1:]
     if r:
-        qr = rigid_coordinate(half, case, v, dt * np.arange(1, steps + 1), lc)
+        qr = rigid_coordinate(half, case, v, grid, lc)
         out = out + np.outer([half.phi_j[0], half.dphi_j[0]], qr)
     return out
+
+
+def _junction_projection(half: Half, q: np.ndarray) -> np.ndarray:
+    return np.stack([half.phi_j, half.dphi_j]) @ q
+
+
+# Times evaluated at once in the initial state's free vibration (bounds the (N, T) temporary).
+FREE_CHUNK = 2048
+
+
+def initial_vibration(half: Half, case: Case, v: float, times) -> np.ndarray:
+    """Free vibration (N, T) of the half's projection of the state at t = 0 (zero from rest)."""
+    times = np.asarray(times, float)
+    out = np.zeros((half.omega2.size, times.size))
+    if case.load.entry != "steady":
+        return out
+    q0, dq0 = initial_coordinates(half, case, v)
+    for lo in range(0, times.size, FREE_CHUNK):
+        t = np.maximum(times[lo:lo + FREE_CHUNK], 0.0)
+        out[:, lo:lo + FREE_CHUNK] = duhamel.free(q0[:, None], dq0[:, None], half.a[:, None],
+                                                  half.omega2[:, None], t[None, :])[0]
+    return out
+
+
+def initial_coordinates(half: Half, case: Case, v: float) -> tuple[np.ndarray, np.ndarray]:
+    """The steady entry's field and velocity projected on the half's modes (rigid first), in
+    closed form: the exponential modes by :func:`analytic.modal.projection`, the rigid mode
+    c d(xi) by :func:`_rigid_projection`."""
+    x0 = 0.0 if half.side == "left" else case.edges[1]
+    q0, dq0 = [], []
+    for pick in ("amp", "amp_t"):
+        total = np.zeros(half.omega2.size)
+        for side in entry_sides(case, v):
+            lo, hi = max(side.lo, x0) - x0, min(side.hi, x0 + half.length) - x0
+            if hi <= lo:
+                continue
+            amp, ref = getattr(side, pick), case.load_start - x0
+            part = modal.projection(half.modes, case.beam.mu, amp, side.rho, ref, lo, hi)
+            if half.rigid is not None:
+                part = np.concatenate([[_rigid_projection(half, case.beam.mu, amp, side.rho, ref, lo, hi)], part])
+            total += part
+        (q0 if pick == "amp" else dq0).append(total)
+    return q0[0], dq0[0]
+
+
+def _rigid_projection(half: Half, mu, amp, rho, ref, lo, hi) -> float:
+    """mu int_lo^hi c d(xi) Re sum amp exp(rho (xi - ref)) dxi, d the distance from the pin.
+
+    With d = alpha + beta xi: int (alpha + beta xi) e^(s (xi - ref)) = e^(s (xi - ref))
+    ((alpha + beta xi) / s - beta / s^2); each exponential has modulus <= 1 on [lo, hi]."""
+    alpha, beta = (0.0, 1.0) if half.side == "left" else (half.length, -1.0)
+    s = np.asarray(rho, complex)
+    total = 0.0
+    for xi, sign in ((hi, 1.0), (lo, -1.0)):
+        e = np.exp(s * (xi - ref))
+        total += sign * (np.asarray(amp) * e * ((alpha + beta * xi) / s - beta / s**2)).sum().real
+    return float(mu * half.rigid * total)
 
 
 def local_load(half: Half, case: Case, v: float, times):

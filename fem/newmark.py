@@ -119,6 +119,9 @@ def march(sysm: System, load, dt: float, t_end: float, observers, beta: float, g
     # initial acceleration: M a(0) = F(0) - K u(0) - C v(0) (zero on DOFs without inertia)
     residual = F_old[:n] if initial is None else F_old[:n] - K @ u - (0.0 if C is None else C @ v)
     acc = _initial_acceleration(M, residual)
+    for obs in observers:
+        if hasattr(obs, "start"):
+            obs.start(u, v)
     for step in range(steps):
         np.add.at(F_new, load_idx[step + 1], load_val[step + 1])
         F_new[n] = 0.0

@@ -24,6 +24,12 @@ class Snapshots:
     def complete(self) -> bool:
         return self._next >= self.times.size
 
+    def start(self, u, v):
+        """Snapshots at t <= 0 are the initial state."""
+        while self._next < self.times.size and self.times[self._next] <= 0.0:
+            self.u[self._next] = u
+            self._next += 1
+
     def step(self, t1, dt, u, v, u_new, v_new):
         t0 = t1 - dt
         while self._next < self.times.size and self.times[self._next] <= t1 + SNAPSHOT_SLACK * dt:
@@ -47,6 +53,10 @@ class Envelope:
             self.node_of = np.arange(self.n_nodes)
         self.w_max = np.zeros(self.node_of.size)
         self.w_min = np.zeros(self.node_of.size)
+
+    def start(self, u, v):
+        """The initial state counts (zero from rest)."""
+        self.step(0.0, 0.0, None, None, u, None)
 
     def step(self, t1, dt, u, v, u_new, v_new):
         w_now = u_new[self.wdofs] if self.observe is None else self.observe @ u_new
