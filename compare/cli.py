@@ -123,6 +123,9 @@ def main(argv=None) -> int:
         print(f"beamjump: interrupted by {exc.signal_name}; workers stopped, finished results kept "
               "(run again to resume)", file=sys.stderr)
         return 128 + exc.signum
+    except BrokenPipeError:  # the output piped into a reader that stopped (head): nothing to say
+        sys.stdout = None
+        return 0
 
 
 def _load(name):
@@ -149,7 +152,8 @@ def _info(args) -> int:
         print("  load      none")
     else:
         print(f"  load      P = {ld.P / 1e3:g} kN, v = {ld.v:g} m/s, moving "
-              f"{'right' if ld.direction > 0 else 'left'} from {case.from_left(case.load_start):g} m")
+              f"{'right' if ld.direction > 0 else 'left'} from {case.from_left(case.load_start):g} m, "
+              f"entering {'from the steady state' if ld.entry == 'steady' else 'at rest'}")
     print(f"  damping   {_damping_text(case.damping)}")
     for r in case.runs:
         print(f"  run       v = {r.v:g} m/s at {', '.join(f'{p:g}' for p in r.positions)} m")
@@ -161,7 +165,7 @@ def _info(args) -> int:
                          for s, v in zip(case.foundation, vcr)],
             "supports": {"left": case.supports.left, "right": case.supports.right},
             "load": None if ld is None else {"P": ld.P, "v": ld.v, "start": case.from_left(case.load_start),
-                                             "direction": ld.direction},
+                                             "direction": ld.direction, "entry": ld.entry},
             "damping": case.damping.__dict__,
             "runs": [{"v": r.v, "positions": list(r.positions)} for r in case.runs],
         })

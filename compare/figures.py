@@ -83,14 +83,18 @@ def mac_matrix(path, M, limit=60):
 
 def length_study(path, study):
     fig, ax = plt.subplots(figsize=(7, 4))
+    colours = {}
     for row in study["rows"]:
         n = len(row["discrepancy"])
-        label = f"{row['factor']:g} v_cr" + (f", c = {row['c']:.3g}" if row["c"] else ", undamped")
-        ax.loglog(study["lengths"][:n], row["discrepancy"], "o-", ms=3, label=label)
+        entry = row.get("entry", "rest")
+        label = f"{row['factor']:g} v_cr, {entry}" + (f", c = {row['c']:.3g}" if row["c"] else ", undamped")
+        colour = colours.setdefault((row["factor"], row["c"]), f"C{len(colours) % 10}")
+        ax.loglog(study["lengths"][:n], np.maximum(row["discrepancy"], 1e-12), "o-" if entry == "steady" else "o:",
+                  ms=3, lw=1.8 if entry == "steady" else 0.8, color=colour, label=label)
     ax.axhline(study["target"], color="k", lw=0.8, ls="--")
     ax.set_xlabel("half-length of the finite beam (m)")
     ax.set_ylabel("max |w_finite - w_inf| / peak")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=6, ncol=2)
     ax.grid(True, which="both", lw=0.3)
     return _save(fig, path)
 

@@ -246,13 +246,15 @@ def _length_section(ls: dict | None) -> list[str]:
     L = ["", "## How long must the finite model be?", "",
          f"Global modes on a finite beam with both halves of length L against the infinite beam, "
          f"within 20 m of the change, load at -1 and +7 m (1 % target; v_cr of the soft part "
-         f"{ls['v_cr_soft']:.1f} m/s):", "",
-         "| v / v_cr | v (m/s) | damping c | " + " | ".join(f"L = {length:g}" for length in ls["lengths"])
-         + " | L needed |", "|---|---|---|" + "---|" * (len(ls["lengths"]) + 1)]
+         f"{ls['v_cr_soft']:.1f} m/s). Entry from rest at the left end, or from the steady state "
+         "with the load starting in the middle of the first half:", "",
+         "| v / v_cr | v (m/s) | entry | damping c | " + " | ".join(f"L = {length:g}" for length in ls["lengths"])
+         + " | L needed |", "|---|---|---|---|" + "---|" * (len(ls["lengths"]) + 1)]
     for row in ls["rows"]:
-        cells = [f"{d:.3f}" for d in row["discrepancy"]] + ["-"] * (len(ls["lengths"]) - len(row["discrepancy"]))
+        cells = [f"{d:.2g}" for d in row["discrepancy"]] + ["-"] * (len(ls["lengths"]) - len(row["discrepancy"]))
         need = f"{row['required_length']:g} m" if row["required_length"] else f"> {ls['lengths'][-1]:g} m"
-        L.append(f"| {row['factor']:g} | {row['v']:.1f} | {row['c']:.3g} | " + " | ".join(cells) + f" | {need} |")
+        L.append(f"| {row['factor']:g} | {row['v']:.1f} | {row.get('entry', 'rest')} | {row['c']:.3g} | "
+                 + " | ".join(cells) + f" | {need} |")
     return L
 
 
