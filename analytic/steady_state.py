@@ -1,24 +1,17 @@
-"""Steady state of an infinite homogeneous beam under a moving force.
+"""Steady state of an infinite homogeneous beam under a moving force: the method.
 
-In the moving frame xi = x - v t the deflection obeys
-
-    EI w'''' + mu v^2 w'' - c v w' + k w = P delta(xi),
-
-and by residues, with Q(r) = EI r^4 + mu v^2 r^2 - c v r + k,
-
-    w(xi) =  P sum_{Re r < 0} exp(r xi) / Q'(r)   (xi >= 0, ahead of the load)
-    w(xi) = -P sum_{Re r > 0} exp(r xi) / Q'(r)   (xi <  0, behind it).
-
-With c > 0 no root lies on the imaginary axis, at any speed. With c = 0 that
-holds only below v_cr = (4 k EI / mu^2)^(1/4): at and above it there is no
-steady state, and :func:`roots` raises unless the radiation condition (the
-limit c -> 0+) is asked for explicitly.
+The closed form by residues (roots of Q(r) = EI r^4 + mu v^2 r^2 - c v r + k, the side each
+root decays on, the radiation limit above v_cr) is part of the problem statement and lives in
+:mod:`cases.steady`, where the steady entry reads it too; this module evaluates it as a
+method (the stiffness under the load at each snapshot) and finds its extremes.
 
 >>> from cases import Beam
 >>> beam = Beam(E=210e9, I=6110e-8, mu=119.87)
->>> w0 = deflection(beam, 20e6, 0.0, 0.0, 1.0, [0.0])[0]   # static: P beta / (2 k)
->>> round(float(w0 / ((20e6 / (4 * beam.EI)) ** 0.25 / (2 * 20e6))), 12)
+>>> down, up = extremes(beam, 20e6, 0.0, 0.0, 1.0)   # static: P beta / (2 k) under the load
+>>> round(float(down / ((20e6 / (4 * beam.EI)) ** 0.25 / (2 * 20e6))), 9)
 1.0
+>>> round(float(up / down), 4)    # Hetenyi's largest uplift: e^(-pi) of the peak
+0.0432
 """
 from __future__ import annotations
 
