@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 
@@ -74,6 +75,13 @@ def from_dict(data: dict, default_name: str = "case") -> Case:
     _check_positions(case)
     if case.load is not None and case.load.entry == "steady":
         check_steady_entry(case, case.load.v)
+    if "steady_entry" in case.extra:
+        try:
+            check_steady_entry(replace(case, load=replace(case.require_load("report.steady_entry"),
+                                                          start=case.extra["steady_entry"], entry="steady")),
+                               case.load.v)
+        except CaseError as exc:
+            raise CaseError(f"report.steady_entry: {exc}") from None
     return case
 
 
@@ -182,11 +190,13 @@ def _extra(data) -> dict:
     if "spectrum" in data:
         extra["spectrum"] = _spectrum(data["spectrum"])
     rep = _table(data.get("report", {}), "report")
-    _keys(rep, {"length_study"}, "report")
+    _keys(rep, {"length_study", "steady_entry"}, "report")
     if "length_study" in rep:
         if not isinstance(rep["length_study"], bool):
             raise CaseError(f"report.length_study: must be true or false, got {rep['length_study']!r}")
         extra["length_study"] = rep["length_study"]
+    if "steady_entry" in rep:  # a start (m from the first change) for the steady-entry comparison
+        extra["steady_entry"] = _number(rep, "steady_entry", "report", minimum=-math.inf)
     return extra
 
 

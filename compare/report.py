@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import datetime
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -102,6 +103,8 @@ def case_report(case: Case, folder: Path, bar: Progress | None = None) -> dict:
     metrics["spectrum"] = frequencies.compare(case, results, skipped, folder, figs)
     if case.extra.get("length_study"):
         metrics["length_study"] = length_study.study(case, folder=folder, figs=figs)
+    if "steady_entry" in case.extra:
+        metrics["steady_entry"] = _steady_entry(case, folder, figs)
     bar.step(f"{case.name} spectrum and figures")
     verdicts = [p["verdict"] for r in metrics["runs"] for p in r["pairs"].values()]
     if warned:  # a run that cannot resolve its problem cannot pass
@@ -134,6 +137,36 @@ def _run_entry(v: float, res: dict, tol: dict):
         limit = (tol.get("analytic") if both_analytic else tol.get("displacement")) if judged else None
         entry["pairs"][key] = {"worst_max_rel": worst, "tolerance": limit, "verdict": verdict(worst, limit)}
     return entry, curves
+
+
+# The steady-entry comparison: near the change, as the paper's Figs 1-4 look.
+STEADY_WINDOW = 100.0
+
+
+def _steady_entry(case: Case, folder: Path, figs: list) -> dict:
+    """The first run again with the track already moving (``[report] steady_entry`` is the
+    start): global modes from rest and from the steady state against the infinite beam."""
+    run = methods.runs_for(case)[0]
+    moving = replace(case, load=replace(case.load, start=case.extra["steady_entry"], entry="steady"))
+    reference = methods.get("infinite")
+    if reference.applicable(moving, run.v):
+        return {"skipped": reference.applicable(moving, run.v)}
+    inf = methods.run(moving, "infinite", run)
+    curves = {"infinite": (inf.x, inf.w)}
+    out = {"start": case.extra["steady_entry"], "v": run.v, "window": STEADY_WINDOW, "max_rel": {}}
+    near = np.abs(inf.x) <= STEADY_WINDOW
+    peak = np.abs(inf.w).max()
+    for label, c in (("global-modes, steady entry", moving), ("global-modes, from rest", case)):
+        r = methods.run(c, "global-modes", run)
+        w = resample(r, inf.x)
+        curves[label] = (inf.x, w)
+        out["max_rel"][label] = float(np.abs(w - inf.w)[:, near].max() / peak)
+    name = f"steady_entry_v{run.v:g}.png"
+    figures.deflections(folder / name, run.v, list(run.positions), curves, case.from_left(np.array(case.interfaces)))
+    figs.append((name, f"The finite beam entered from the steady state (start {out['start']:g} m) and from rest, "
+                       f"against the infinite beam, v = {run.v:g} m/s: from the steady state the finite beam "
+                       "lies on the infinite one; from rest the start-up transient travels with the load."))
+    return out
 
 
 def _pairs(names):
@@ -177,6 +210,7 @@ def _markdown(case: Case, m: dict, figs) -> str:
     for run in m["runs"]:
         L += _run_section(run, m)
     L += _spectrum_section(m.get("spectrum")) + _length_section(m.get("length_study"))
+    L += _steady_section(m.get("steady_entry"))
     L += ["", "## Figures", ""]
     for name, caption in figs:
         L += [f"![{name}]({name})", "", f"*{caption}*", ""]
@@ -238,6 +272,16 @@ def _spectrum_section(sp: dict | None) -> list[str]:
     sw = sp["swaps"]
     return L + ["", f"Mode-order swaps: {sw['count']} (lowest swapped analytic mode: {sw['lowest_swapped']}); "
                 f"weakly matched pairs (MAC < 0.9): {len(sw.get('weak', []))}."]
+
+
+def _steady_section(se: dict | None) -> list[str]:
+    if not se or "max_rel" not in se:
+        return []
+    L = ["", "## A track already moving: entry from the steady state", "",
+         f"The first run (v = {se['v']:g} m/s) with the load starting at {se['start']:g} m in the steady state, "
+         f"against the infinite beam, max |w - w_inf| / peak within {se['window']:g} m of the change:", "",
+         "| finite beam | max difference |", "|---|---|"]
+    return L + [f"| {label} | {d:.2e} |" for label, d in se["max_rel"].items()]
 
 
 def _length_section(ls: dict | None) -> list[str]:

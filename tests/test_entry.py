@@ -130,3 +130,26 @@ def test_a_run_at_a_speed_without_steady_state_is_refused_and_a_field_cut_short_
         r = methods.run(case, "global-modes", cases.Run(190.0, (-40.0,)), {"points": 201})
     assert f"{steady.entry_residual(case, 190.0):.2g} of its value" in r.warnings[0]
     assert methods.get("fem").applicable(case, 150.0, {"element": "spline"})
+
+
+def test_the_report_shows_the_steady_entry_beside_the_infinite_beam(tmp_path):
+    import json
+
+    from compare.cli import main
+    from helpers import two_segment_toml
+    text = two_segment_toml("moving", (150.0, 150.0), (20e6, 40e6), 200.0, 0.0, """
+[[runs]]
+v = 200.0
+positions = [-1.0, 8.0]
+[report]
+steady_entry = -75.0
+""")
+    path = tmp_path / "moving.toml"
+    path.write_text(text)
+    assert main(["report", str(path), "--out", str(tmp_path / "rep")]) == 0
+    m = json.loads((tmp_path / "rep" / "moving" / "metrics.json").read_text())["steady_entry"]
+    # infinite beam: the reference; from rest the start-up transient is still there
+    assert m["max_rel"]["global-modes, steady entry"] < 1e-4 < 0.01 < m["max_rel"]["global-modes, from rest"]
+    assert (tmp_path / "rep" / "moving" / "steady_entry_v200.png").stat().st_size > 1000
+    path.write_text(text.replace("steady_entry = -75.0", "steady_entry = 0.0"))
+    assert main(["info", str(path)]) == 2
