@@ -92,6 +92,8 @@ def length_study(path, study):
         ax.loglog(study["lengths"][:n], np.maximum(row["discrepancy"], 1e-12), "o-" if entry == "steady" else "o:",
                   ms=3, lw=1.8 if entry == "steady" else 0.8, color=colour, label=label)
     ax.axhline(study["target"], color="k", lw=0.8, ls="--")
+    ax.set_xticks(study["lengths"], [f"{length:g}" for length in study["lengths"]])
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_xlabel("half-length of the finite beam (m)")
     ax.set_ylabel("max |w_finite - w_inf| / peak")
     ax.legend(fontsize=6, ncol=2)

@@ -21,11 +21,13 @@ from analytic import global_modes, infinite
 from cases import Case, CaseError, Damping, ResolutionWarning, Run, Segment, critical_velocity, steady
 
 from . import figures
+from .sweep.execute import pooled
 
 FACTORS = (0.5, 0.75, 0.9, 1.1, 1.25, 1.5)
 LENGTHS = (25.0, 50.0, 100.0, 200.0, 400.0, 800.0)
 TARGET = 0.01
 POINTS = 801  # along the whole finite beam: the 20 m next to the change get 40+ samples
+WORKERS = 2  # processes for the rows (this machine's cores)
 
 
 # Viscous damping added above v_cr (no undamped reference there), as fractions of critical at
@@ -35,7 +37,7 @@ DAMPING_RATIOS = (0.05, 0.02)
 ENTRIES = ("rest", "steady")
 
 
-def study(case: Case, factors=FACTORS, lengths=LENGTHS, folder=None, figs=None) -> dict | None:
+def study(case: Case, factors=FACTORS, lengths=LENGTHS, folder=None, figs=None, workers: int = WORKERS) -> dict | None:
     """Finite against infinite beam near the change, by half-length, speed and entry.
 
     The steady entry starts the load in the middle of the first half (its field centred
@@ -46,7 +48,7 @@ def study(case: Case, factors=FACTORS, lengths=LENGTHS, folder=None, figs=None) 
     k = [s.k for s in case.foundation]
     soft = min(k)
     vcr = critical_velocity(case.beam, soft)
-    rows = []
+    todo = []
     for f in factors:
         v = f * vcr
         supercritical = case.damping.kind == "none" and v >= min(critical_velocity(case.beam, kk) for kk in k)
@@ -55,7 +57,9 @@ def study(case: Case, factors=FACTORS, lengths=LENGTHS, folder=None, figs=None) 
             for zeta in ratios:
                 damping = case.damping if zeta is None else \
                     Damping(kind="viscous", c=2 * case.beam.mu * zeta * np.sqrt(soft / case.beam.mu))
-                rows.append(_row(case, f, v, entry, damping, lengths))
+                todo.append((case, f, v, entry, damping, tuple(lengths)))
+    # rows are independent: on a local pool (terminated with the report on SIGTERM/SIGINT)
+    rows = list(pooled(_row_of, todo, workers)) if workers > 1 else [_row_of(t) for t in todo]
     out = {"lengths": list(lengths), "target": TARGET, "v_cr_soft": vcr, "rows": rows}
     if folder is not None:
         figures.length_study(folder / "length_study.png", out)
@@ -64,6 +68,10 @@ def study(case: Case, factors=FACTORS, lengths=LENGTHS, folder=None, figs=None) 
                      "where a curve drops below the 1 % line the finite model is long enough; from rest the "
                      "undamped curves near v_cr never get there."))
     return out
+
+
+def _row_of(args) -> dict:
+    return _row(*args)
 
 
 def _row(case: Case, factor, v, entry, damping, lengths) -> dict:

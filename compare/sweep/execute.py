@@ -28,9 +28,15 @@ def rows(compute, case_ref: str, todo: list[float], workers: int = 2, scheduler=
 
 
 def _pool(compute, case_ref, todo, workers):
+    yield from pooled(functools.partial(compute, case_ref), todo, workers, ordered=False)
+
+
+def pooled(fn, items, workers: int = 2, ordered: bool = True):
+    """``fn(item)`` for every item on a local process pool (in order, or as each finishes),
+    the workers terminated and joined on the way out whatever ends the iteration."""
     pool = multiprocessing.get_context("spawn").Pool(workers, initializer=ignore_in_worker)
     try:
-        yield from pool.imap_unordered(functools.partial(compute, case_ref), todo)
+        yield from (pool.imap if ordered else pool.imap_unordered)(fn, items)
         pool.close()
     finally:
         pool.terminate()  # a no-op after close() and a finished map; kills the workers otherwise
