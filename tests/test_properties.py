@@ -313,17 +313,22 @@ def test_two_loads_superpose(d, offset):
 # -- properties with their own truths (each catches an error the others let through) ---------
 @given(case_dicts(segments=st.integers(1, 3), lengths=st.floats(10.0, 60.0), damped=False),
        st.floats(0.05, 0.95))
+@example({"beam": {"E": 210e9, "I": 3.0476190476190475e-05, "mu": 60.0},  # found (deep): a quadrature
+          "foundation": [{"length": 57.0, "k": 5802743.0}],  # piece across the load's kink left 1e-6
+          "supports": {"left": "free", "right": "free"}, "load": {"P": 1e4, "v": 450.7}}, 0.0625)
 @settings(max_examples=examples(15), deadline=None)
 def test_static_foundation_reaction_equals_the_load_on_a_free_free_beam(d, where):
     """Vertical equilibrium: with both ends free the foundation alone carries P, so
-    int k w dx = P for the exact static solution, whatever the segments."""
+    int k w dx = P for the exact static solution, whatever the segments. (Gauss-Legendre
+    on pieces that end at the load, where the third derivative jumps.)"""
     d["supports"] = {"left": "free", "right": "free"}
     case = build(d)
     xp = where * case.length
     total = 0.0
+    xg, wg = np.polynomial.legendre.leggauss(64)
     for (a, b), s in zip(zip(case.edges[:-1], case.edges[1:]), case.foundation):
-        xg, wg = np.polynomial.legendre.leggauss(64)
-        for lo, hi in zip(np.linspace(a, b, 9)[:-1], np.linspace(a, b, 9)[1:]):
+        cuts = np.unique(np.concatenate([np.linspace(a, b, 9), [xp] if a < xp < b else []]))
+        for lo, hi in zip(cuts[:-1], cuts[1:]):
             x = 0.5 * (lo + hi) + 0.5 * (hi - lo) * xg
             total += s.k * 0.5 * (hi - lo) * wg @ statics.green(case, [xp], x)[0]
     assert total == pytest.approx(1.0, rel=1e-6)
@@ -369,6 +374,9 @@ def test_log_decrement_decay_matches_its_definition(theta, supports, j):
 
 @given(case_dicts(segments=st.integers(2, 3), lengths=st.floats(20.0, 60.0), supports=END_SUPPORT,
                   speed=(0.2, 0.8)))
+@example({"beam": {"E": 210e9, "I": 4.888563333333333e-05, "mu": 60.0},  # found (deep): the floor of
+          "foundation": [{"length": 20.0, "k": 1e5}, {"length": 20.0, "k": 1e5}],  # 8 modes is enough
+          "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1e4, "v": 91.88815090474718}})
 @settings(max_examples=examples(5), deadline=None)
 def test_the_static_correction_shows_at_a_low_mode_count(d):
     """With few modes (the load band barely resolved) the quasi-static correction must remove
@@ -382,7 +390,10 @@ def test_the_static_correction_shows_at_a_low_mode_count(d):
         ref = global_modes.solve(case, run, {"modes": 6 * few, "points": 301})
     except CaseError:
         assume(False)  # rigid-body-like modes are a documented limit
-    with pytest.warns(cases.ResolutionWarning):  # so few modes must say so
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", cases.ResolutionWarning)  # checked below, by the rule
         on = global_modes.solve(case, run, {"modes": few, "points": 301})
         off = global_modes.solve(case, run, {"modes": few, "points": 301, "static_correction": False})
+    # so few modes must say so, unless the floor of 8 already reaches twice the load wavenumber
+    assert bool(on.warnings) == (few < math.ceil(2 * kappa * case.length / math.pi))
     assert np.abs(on.w - ref.w).max() < 0.5 * np.abs(off.w - ref.w).max()
