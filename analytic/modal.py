@@ -305,10 +305,15 @@ def coordinates_on_grid(modes: ModeSet, case: Case, v: float, dt: float, steps: 
     q, qd = initial_state(modes, case, v)
     out[:, 0] = q if project is None else project @ q
     P = case.load.P
+    first = 0  # the load path's passes in time order: skip those that ended (many segments)
     for k in range(steps):
         t0, t1 = k * dt, (k + 1) * dt
         q, qd = qq * q + qv * qd, vq * q + vv * qd
-        for seg, s, e0, t_in, t_out, cQq, cQv in passes:
+        while first < len(passes) and passes[first][4] <= t0:
+            first += 1
+        for seg, s, e0, t_in, t_out, cQq, cQv in passes[first:]:
+            if t_in >= t1:
+                break
             lo, hi = max(t0, t_in), min(t1, t_out)
             if hi <= lo:
                 continue

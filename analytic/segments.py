@@ -72,16 +72,25 @@ def _exp_basis(p, xi, derivative):
 
 
 def _krylov_basis(p, xi, derivative):
-    """Values (B, 4, P) of the Krylov functions y_j^(derivative)(xi), xi (P,) or (B, P)."""
+    """Values (B, 4, P) of the Krylov functions y_j^(derivative)(xi), xi (P,) or (B, P).
+
+    y_j = xi^j sum_n (p xi^4)^n / (4n + j)! by Horner in p xi^4, once for j = 0..3; a derivative
+    shifts the index, y_j' = y_(j-1), and y_0' = p y_3, so y_j^(d) = p^w y_((j - d) mod 4)
+    with w the wraps past y_0.
+    """
     p = np.asarray(p, float)
     X = np.broadcast_to(xi, (p.size, xi.shape[-1]))
-    out = np.zeros((p.size, 4, X.shape[-1]))
-    n = np.arange(_SERIES_TERMS)
+    z = p[:, None] * X**4
+    y = []
     for j in range(4):
-        e = 4 * n + j - derivative  # the d-th derivative keeps the terms with exponent >= 0
-        coef = np.where(e >= 0, _FACT[np.clip(e, 0, None)], 0.0) * p[:, None] ** n[None, :]
-        for m in np.flatnonzero(e >= 0):
-            out[:, j, :] += coef[:, m:m + 1] * X ** e[m]
+        acc = np.full(X.shape, _FACT[4 * (_SERIES_TERMS - 1) + j])
+        for n in range(_SERIES_TERMS - 2, -1, -1):
+            acc = acc * z + _FACT[4 * n + j]
+        y.append(acc * X**j)
+    out = np.empty((p.size, 4, X.shape[-1]))
+    for j in range(4):
+        wraps = max(0, -((j - derivative) // 4))
+        out[:, j, :] = p[:, None] ** wraps * y[(j - derivative) % 4]
     return out
 
 
