@@ -32,7 +32,7 @@ import numpy as np
 from cases import Case, CaseError, EnvelopeSolution, Method, Option, Solution, resolution
 from cases import default_modes as modes_rule
 
-from . import assembly, envelope, modal, segments
+from . import assembly, envelope, modal, segments, staircase
 from .options import MODES_DOC, POINTS, STATIC_CORRECTION
 
 REL_TOL = 1e-14
@@ -54,6 +54,9 @@ class Modes:
 
 class _Beam:
     def __init__(self, case: Case):
+        if case.graded:  # the exact segment bases hold for uniform k only
+            raise CaseError(f"{METHOD}: a graded segment needs its staircase first (analytic.staircase), "
+                            f"case {case.name!r}")
         self.EI, self.mu = case.beam.EI, case.beam.mu
         self.ks = [s.k for s in case.foundation]
         self.ls = [s.length for s in case.foundation]
@@ -322,41 +325,93 @@ def damped_modes(case: Case, modes: int) -> Modes:
 class GlobalModes(Method):
     name = METHOD
     summary = ("Section 3.1: exact global modes of the multi-segment beam (Wittrick-Williams, double "
-               "precision, any number of modes and segments), closed-form Duhamel, quasi-static correction")
+               "precision, any number of modes and segments), closed-form Duhamel, quasi-static correction; "
+               "a graded segment as a refined staircase")
     style = dict(color="k", lw=1.6, ls="-")
     entries = frozenset({"rest", "steady"})
     envelopes = True
+    graded = True  # a staircase of uniform sub-segments (analytic.staircase), Richardson in its count
     options = (Option("modes", "int", None, MODES_DOC.format(factor=MODE_FACTOR), minimum=1), POINTS,
                STATIC_CORRECTION,
                Option("period_samples", "int", envelope.SAMPLES_PER_PERIOD, "envelope samples per free-wave "
                       "period 2 pi / omega_c (HSLM-A1 on case study 2: 12 leave 2e-3 of the peak, 24 leave 2e-4)",
-                      minimum=4))
+                      minimum=4),
+               Option("staircase", "int", None, "uniform sub-segments per graded segment (default: "
+                      f"{staircase.STEPS_PER_WAVELENGTH} per shortest load wavelength over the longest, at least "
+                      f"{staircase.MIN_STEPS}, even)", minimum=2),
+               Option("richardson", "bool", True, "extrapolate a graded segment's staircase from its count and "
+                      "half of it (removes the O(count^-2) error)"))
 
     def _solve(self, case, run, options, times):
         count = options["modes"] or default_modes(case, run.v)
-        found = damped_modes(case, count)
-        ms = found.modes
         x = np.linspace(0.0, case.length, options["points"])
         static = options["static_correction"]
-        w, change, error = modal.field(ms, case, run.v, x, times, static=static, estimate=True)
-        return Solution(x=x, w=w, convergence=change, error=error,
+
+        def solve(stepped):
+            found = damped_modes(stepped, count)
+            w, change, error = modal.field(found.modes, stepped, run.v, x, times, static=static, estimate=True)
+            return w, error, found.n_below_kmax
+
+        (w, error, below), numerics, warnings = self._graded(case, run.v, options, solve)
+        peak = np.abs(w).max() if w.size else 0.0
+        return Solution(x=x, w=w, convergence=float(np.abs(error).max() / peak) if peak > 0 else 0.0, error=error,
                         numerics={"modes": count, "points": options["points"], "static_correction": static,
-                                  "n_below_kmax": found.n_below_kmax},
-                        warnings=resolution.modes(case, run.v, count, case.length, METHOD))
+                                  "n_below_kmax": below, **numerics},
+                        warnings=resolution.modes(case, run.v, count, case.length, METHOD) + warnings)
 
     def _envelope(self, case, v, options, t_first, t_last):
         count = options["modes"] or default_modes(case, v)
-        ms = damped_modes(case, count).modes
         x = np.linspace(0.0, case.length, options["points"])
         static = options["static_correction"]
-        down, up, t_down, t_up, step = envelope.envelope(ms, case, v, x, t_first, t_last, static,
-                                                         per_period=options["period_samples"])
+        step = []
+
+        def solve(stepped):
+            ms = damped_modes(stepped, count).modes
+            down, up, t_down, t_up, travel = envelope.envelope(ms, stepped, v, x, t_first, t_last, static,
+                                                               per_period=options["period_samples"])
+            step.append(travel)
+            return down, up, t_down, t_up
+
+        (down, up, t_down, t_up), numerics, warnings = self._graded(case, v, options, solve, envelopes=True)
         return EnvelopeSolution(x=x, down=down, up=up, t_down=t_down, t_up=t_up,
                                 numerics={"modes": count, "points": options["points"], "static_correction": static,
-                                          "travel_step": step, "period_samples": options["period_samples"],
-                                          "axles": len(case.load.axle_set)},
+                                          "travel_step": step[0], "period_samples": options["period_samples"],
+                                          "axles": len(case.load.axle_set), **numerics},
                                 warnings=resolution.modes(case, v, count, case.length, METHOD) +
-                                resolution.envelope_sampling(options["period_samples"], METHOD))
+                                resolution.envelope_sampling(options["period_samples"], METHOD) + warnings)
+
+    @staticmethod
+    def _graded(case, v, options, solve, envelopes=False):
+        """``solve(stepped_case)`` on the case itself, or for a graded case on its staircase and
+        (with Richardson) on the staircase of half as many steps, extrapolated: (results,
+        numerics, warnings). Envelopes are extrapolated point by point, their times kept from
+        the fine staircase. A snapshot also solves a quarter of the steps: the two
+        extrapolations R (from n, n/2) and R' (from n/2, n/4) give R's error as
+        STAIRCASE_SAFETY (R - R') / (2^4 - 1) (the next term of the midpoint staircase's even
+        expansion), signed, added to the modal truncation's error field."""
+        if not case.graded:
+            return solve(case), {}, ()
+        steps = options["staircase"] or staircase.default_steps(case, v)
+        fine = solve(staircase.staircase(case, steps))
+        numerics = {"staircase": steps, "richardson": options["richardson"]}
+        warnings = resolution.staircase(case, v, steps, METHOD)
+        if not options["richardson"]:
+            return fine, numerics, warnings
+        half = steps // 2
+        coarse = solve(staircase.staircase(case, half))
+        value, other = fine[0], coarse[0]
+        peak = np.abs(value).max() if value.size else 0.0
+        numerics["staircase_change"] = float(np.abs(value - other).max() / peak) if peak > 0 else 0.0
+        if envelopes:
+            down, up, t_down, t_up = fine
+            return (staircase.richardson(down, coarse[0], steps / half),
+                    staircase.richardson(up, coarse[1], steps / half), t_down, t_up), numerics, warnings
+        quarter = max(1, half // 2)
+        coarsest = solve(staircase.staircase(case, quarter))
+        w = staircase.richardson(value, other, steps / half)
+        previous = staircase.richardson(other, coarsest[0], half / quarter)
+        error = fine[1] + staircase.SAFETY * (w - previous) / ((steps / half) ** 4 - 1.0)
+        return (w, error, fine[2]), numerics, warnings
 
 
 solve = GlobalModes().solve

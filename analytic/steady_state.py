@@ -16,6 +16,7 @@ method (the stiffness under the load at each snapshot) and finds its extremes.
 from __future__ import annotations
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from cases import Beam, CaseError, Method, Option, Solution
 from cases.steady import deflection, roots
@@ -23,7 +24,8 @@ from cases.steady import deflection, roots
 from .options import POINTS
 
 METHOD = "steady-state"
-__all__ = ["METHOD", "SteadyState", "deflection", "extremes", "roots", "solve", "steady_state_exists"]
+__all__ = ["METHOD", "SteadyState", "deflection", "extremes", "roots", "solve", "steady_state_exists",
+           "train_extremes"]
 
 
 def extremes(beam: Beam, k: float, v: float, c: float, P: float, radiation: bool = False):
@@ -64,6 +66,44 @@ def extremes(beam: Beam, k: float, v: float, c: float, P: float, radiation: bool
     return out[0], out[1]
 
 
+def train_extremes(beam: Beam, k: float, v: float, c: float, axles, radiation: bool = False):
+    """(max downward w, max upward -w) of a train's steady state, both in m.
+
+    Axle j rides offset_j behind the leading one, so in the leading axle's frame (xi ahead
+    positive) w(xi) = sum_j P_j w_1(xi + offset_j). Sampled at 60 points per shortest
+    wavelength over the train and the reach of the decay on both sides, each extreme
+    polished by a bounded scalar search within the neighbouring samples.
+    """
+    offsets = np.array([a.offset for a in axles])
+    P = np.array([a.P for a in axles])
+    if offsets.size == 1 and offsets[0] == 0.0:
+        return extremes(beam, k, v, c, float(P[0]), radiation)
+    r, _ = roots(beam, k, v, c, radiation)
+    decay = np.abs(r.real)
+    decay = decay[decay > 0]
+    scale = (k / beam.EI) ** 0.25
+    reach = min(40.0 / decay.min() if decay.size else 200.0 / scale, 400.0 / scale)
+    spacing = 2.0 * np.pi / max(np.abs(r).max(), scale) / 60.0
+    xi = np.arange(-reach - offsets.max(), reach + spacing, spacing)
+
+    def field(at):
+        at = np.atleast_1d(np.asarray(at, float))
+        return sum(p * deflection(beam, k, v, c, 1.0, at + off, radiation) for off, p in zip(offsets, P))
+
+    w = field(xi)
+    out = []
+    for sign in (1.0, -1.0):
+        i = int(np.argmax(sign * w))
+        best = float(sign * w[i])
+        if 0 < i < xi.size - 1:  # polished within the neighbouring samples (a bounded search:
+            # the third derivative jumps under each axle)
+            found = minimize_scalar(lambda z: -sign * float(field(z)[0]), bounds=(xi[i - 1], xi[i + 1]),
+                                    method="bounded", options={"xatol": 1e-9 * spacing})
+            best = max(best, -float(found.fun))
+        out.append(max(best, 0.0))
+    return out[0], out[1]
+
+
 def _derivatives(beam, k, v, c, P, x, r, ahead):
     dQ = 4 * beam.EI * r**3 + 2 * beam.mu * v * v * r - c * v
     side = ahead if x >= 0 else ~ahead
@@ -91,13 +131,14 @@ class SteadyState(Method):
     entries = frozenset({"rest", "steady"})  # the steady entry's field is this method's answer
     damping = frozenset({"none", "viscous"})
     unbounded = True
+    graded = True  # the stiffness under the load, graded or not: a reference for the uniform parts
     options = (POINTS, Option("radiation", "bool", False, "undamped radiation limit (c -> 0+) above v_cr"))
 
     def _applicability(self, case, v, options=None):
         if v is None:
             return None
         radiation = bool((options or {}).get("radiation"))
-        for s in sorted({s.k for s in case.foundation}):
+        for s in sorted({k for seg in case.foundation for k in seg.k_range}):
             why = steady_state_exists(case.beam, s, v, case.damping.c, radiation)
             if why:
                 return why
@@ -111,7 +152,7 @@ class SteadyState(Method):
             np.array([case.to_left(p) for p in run.positions])
         rows = []
         for xl in loads:
-            k = case.foundation[case.segment_at(xl)].k  # the stiffness under the load
+            k = float(case.k_at(xl))  # the stiffness under the load
             rows.append(deflection(case.beam, k, run.v, case.damping.c, case.load.P, (x - xl) * d,
                                    options["radiation"]))
         return Solution(x=x, w=np.array(rows).reshape(len(times), x.size), numerics=dict(options))

@@ -13,13 +13,13 @@ from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 
-from . import train
-from .model import SUPPORTS, Beam, Case, CaseError, Damping, Load, Run, Segment, Supports
+from . import train, transition
+from .model import GRADINGS, SUPPORTS, Beam, Case, CaseError, Damping, Load, Run, Segment, Supports
 
 _TOP_KEYS = {"name", "title", "beam", "foundation", "supports", "load", "damping", "runs", "numerics",
-             "tolerances", "report", "sweep", "spectrum"}
+             "tolerances", "report", "sweep", "spectrum", "transition"}
 TOLERANCES = {"displacement", "analytic", "frequency"}
-_REQUIRED = ("beam", "foundation", "supports")  # [load] only where a load is needed
+_REQUIRED = ("beam", "supports")  # and [[foundation]] or [transition]; [load] only where a load is needed
 ENTRIES = ("rest", "steady")
 DEFAULT_SWEEP_EXCLUDE = 20.0  # m next to each support left out of a sweep's maxima
 
@@ -62,17 +62,26 @@ def from_dict(data: dict, default_name: str = "case") -> Case:
     for section in _REQUIRED:
         if section not in data:
             raise CaseError(f"{section}: missing section")
+    if ("foundation" in data) == ("transition" in data):
+        raise CaseError("foundation: give either [[foundation]] segments or a [transition] table, got "
+                        + ("both" if "foundation" in data else "neither"))
+    if "transition" in data:
+        design = _transition(data["transition"])
+        foundation = design.segments()
+    else:
+        design, foundation = None, _foundation(data["foundation"])
     runs = tuple(_run(r, i) for i, r in enumerate(_list(data.get("runs", []), "runs")))
     if runs and "load" not in data:
         raise CaseError("load: missing section (the [[runs]] need a load)")
     case = Case(name=_string(data, "name", "", default=default_name),
                 title=_string(data, "title", "", default=""),
-                beam=_beam(data["beam"]), foundation=_foundation(data["foundation"]),
+                beam=_beam(data["beam"]), foundation=foundation,
                 supports=_supports(data["supports"]),
                 load=_load(data["load"]) if "load" in data else None,
                 damping=_damping(data.get("damping", {})), runs=runs,
                 numerics=_numerics(data.get("numerics", {})),
-                tolerances=_tolerances(data.get("tolerances", {})), extra=_extra(data))
+                tolerances=_tolerances(data.get("tolerances", {})),
+                extra=_extra(data) | ({"transition": design} if design else {}))
     _check_positions(case)
     if case.load is not None and case.load.entry == "steady":
         check_steady_entry(case, case.load.v)
@@ -103,7 +112,11 @@ def check_steady_entry(case: Case, v: float) -> None:
     if case.damping.kind not in ("none", "viscous"):
         raise CaseError(f"load.entry: a steady entry needs damping none or c (the infinite beam's), got "
                         f"{case.damping.kind}")
-    k = case.foundation[case.segment_at(x)].k
+    segment = case.foundation[case.segment_at(x)]
+    if segment.graded:
+        raise CaseError(f"load.start: a steady entry needs a uniform segment under the start, got {load.start} m "
+                        f"in a graded one (k {segment.k:g} -> {segment.k_end:g} N/m^2)")
+    k = segment.k
     try:
         roots(case.beam, k, v, case.damping.c)
     except CaseError as exc:
@@ -124,9 +137,29 @@ def _foundation(segs) -> tuple[Segment, ...]:
     for i, s in enumerate(segs):
         where = f"foundation[{i}]"
         _table(s, where)
-        _keys(s, {"length", "k"}, where)
-        out.append(Segment(length=_number(s, "length", where), k=_number(s, "k", where, minimum=0.0)))
+        _keys(s, {"length", "k", "k_end", "shape"}, where)
+        if "shape" in s and "k_end" not in s:
+            raise CaseError(f"{where}.shape: grades k towards k_end (give k_end), got shape {s['shape']!r} alone")
+        shape = _string(s, "shape", where, default="linear")
+        if shape not in GRADINGS:
+            raise CaseError(f"{where}.shape: must be one of {', '.join(GRADINGS)}, got {shape!r}")
+        out.append(Segment(length=_number(s, "length", where), k=_number(s, "k", where, minimum=0.0),
+                           k_end=_number(s, "k_end", where) if "k_end" in s else None, shape=shape))
     return tuple(out)
+
+
+def _transition(tr) -> "transition.Transition":
+    """[transition] -> the graded zone between two uniform parts (cases.transition)."""
+    _table(tr, "transition")
+    _keys(tr, {"k_from", "k_to", "length", "shape", "steps", "before", "beam_length"}, "transition")
+    steps = tr.get("steps", 0)
+    if isinstance(steps, bool) or not isinstance(steps, int):
+        raise CaseError(f"transition.steps: must be an integer >= 1, got {steps!r}")
+    return transition.Transition(k_from=_number(tr, "k_from", "transition"), k_to=_number(tr, "k_to", "transition"),
+                                 length=_number(tr, "length", "transition", minimum=0.0),
+                                 before=_number(tr, "before", "transition"),
+                                 beam_length=_number(tr, "beam_length", "transition"),
+                                 shape=_string(tr, "shape", "transition", default="linear"), steps=steps)
 
 
 def _supports(sp) -> Supports:

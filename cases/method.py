@@ -13,8 +13,9 @@ To implement a method:
    others (its discrepancies are judged against the case's tolerances), ``analytic = True``
    if it is closed-form or semi-analytical (those pairs use the ``analytic`` tolerance).
 3. Declare what it can represent: ``supports`` (allowed (left, right) pairs, or None for
-   any), ``damping`` (kinds), ``segments`` ((fewest, most); most None for any number), and
-   ``static`` (True if v = 0 is meaningful); ``instead`` says where to go otherwise.
+   any), ``damping`` (kinds), ``segments`` ((fewest, most); most None for any number),
+   ``graded`` (True if it represents a segment whose k varies along it) and ``static``
+   (True if v = 0 is meaningful); ``instead`` says where to go otherwise.
    Conditions the declarations cannot say (a speed without a steady state, a foundation
    that is not homogeneous) go in :meth:`Method._applicability` ``(case, v, options)``,
    which returns the reason or None. Reports and sweeps call :meth:`Method.applicable`
@@ -208,6 +209,7 @@ class Method:
     carries_axles: bool = False  # _solve takes a train's axles itself (else: superposed by the base)
     unbounded: bool = False  # an infinite beam: axles still behind the entry point load it too
     envelopes: bool = False  # implements _envelope (passage envelopes)
+    graded: bool = False  # represents segments whose k varies along them (k_end)
 
     # -- declarations turned into checks ----------------------------------------------
     def option(self, name: str) -> Option:
@@ -247,6 +249,11 @@ class Method:
             want = f"exactly {_count(lo)}" if lo == hi else \
                 (f"at least {_count(lo)}" if hi is None else f"{_count(lo)} to {_count(hi)}")
             return f"{self.name}: needs {want} segments, the case has {n}{hint}"
+        graded = [i for i, s in enumerate(case.foundation) if s.graded]
+        if graded and not self.graded:
+            s = case.foundation[graded[0]]
+            return (f"{self.name}: cannot represent a graded segment (foundation[{graded[0]}]: k {s.k:g} -> "
+                    f"{s.k_end:g} N/m^2, {s.shape}); methods that can declare graded{hint}")
         pair = (case.supports.left, case.supports.right)
         if self.supports is not None and pair not in self.supports:
             allowed = ", ".join(sorted(f"{a}-{b}" for a, b in self.supports))
@@ -344,7 +351,7 @@ class Method:
                 "supports": None if self.supports is None else sorted(f"{a}-{b}" for a, b in self.supports),
                 "damping": sorted(self.damping), "segments": list(self.segments), "static": self.static,
                 "entries": sorted(self.entries), "trains": "carried" if self.carries_axles else "superposed",
-                "envelopes": self.envelopes,
+                "envelopes": self.envelopes, "graded": self.graded,
                 "options": [{"name": o.name, "kind": o.kind, "default": o.default, "accepts": o.describe(),
                              "doc": o.doc} for o in self.options]}
 

@@ -41,10 +41,54 @@ class Beam:
         return self.E * self.I
 
 
+# How a graded segment's k runs from k to k_end over its length (s: 0 .. 1 along it).
+GRADINGS = ("linear", "cosine")
+
+
 @dataclass(frozen=True)
 class Segment:
+    """A foundation segment: a Winkler modulus k (N/m^2 per unit beam length), uniform, or
+    graded from ``k`` at its left end to ``k_end`` at its right end along ``shape``:
+    ``linear``, or ``cosine`` (k + (k_end - k)(1 - cos(pi s)) / 2, no kink at either end).
+
+    A ``k_end`` equal to ``k`` is a uniform segment (normalised away, so every method treats
+    it exactly as one).
+
+    >>> Segment(10.0, 1.0, k_end=3.0).k_at([0.0, 5.0, 10.0])
+    array([1., 2., 3.])
+    >>> Segment(10.0, 1.0, k_end=3.0, shape="cosine").k_at([2.5])
+    array([1.29289322])
+    """
+
     length: float  # m
-    k: float  # N/m^2, Winkler modulus per unit beam length
+    k: float  # N/m^2, Winkler modulus per unit beam length (at the left end, if graded)
+    k_end: float | None = None  # N/m^2 at the right end of a graded segment; None: uniform
+    shape: str = "linear"  # one of GRADINGS
+
+    def __post_init__(self):
+        if self.k_end is not None and self.k_end == self.k:
+            object.__setattr__(self, "k_end", None)
+        if self.shape not in GRADINGS:
+            raise CaseError(f"foundation.shape: must be one of {', '.join(GRADINGS)}, got {self.shape!r}")
+
+    @property
+    def graded(self) -> bool:
+        return self.k_end is not None
+
+    def k_at(self, s) -> np.ndarray:
+        """k at local coordinates s (m from the segment's left end), N/m^2."""
+        s = np.asarray(s, float)
+        if not self.graded:
+            return np.full(s.shape, float(self.k))
+        z = np.clip(s / self.length, 0.0, 1.0)
+        ramp = z if self.shape == "linear" else 0.5 * (1.0 - np.cos(np.pi * z))
+        return self.k + (self.k_end - self.k) * ramp
+
+    @property
+    def k_range(self) -> tuple[float, float]:
+        """(smallest, largest) k on the segment: both shapes are monotone."""
+        ends = (self.k, self.k if self.k_end is None else self.k_end)
+        return min(ends), max(ends)
 
 
 @dataclass(frozen=True)
@@ -160,7 +204,32 @@ class Case:
 
     @property
     def homogeneous(self) -> bool:
-        return len({s.k for s in self.foundation}) == 1
+        return len({s.k for s in self.foundation}) == 1 and not self.graded
+
+    @property
+    def graded(self) -> bool:
+        """Any segment with a varying k."""
+        return any(s.graded for s in self.foundation)
+
+    @property
+    def k_max(self) -> float:
+        return max(s.k_range[1] for s in self.foundation)
+
+    @property
+    def k_min(self) -> float:
+        return min(s.k_range[0] for s in self.foundation)
+
+    def k_at(self, x_left) -> np.ndarray:
+        """The foundation modulus at x (from the left end; a boundary goes right), N/m^2."""
+        x = np.asarray(x_left, float)
+        flat = x.reshape(-1)
+        seg = self.segments_at(flat)
+        out = self.stiffnesses[seg].astype(float)
+        edges = self.edges
+        for i in np.flatnonzero([s.graded for s in self.foundation]):
+            on = seg == i
+            out[on] = self.foundation[i].k_at(flat[on] - edges[i])
+        return out.reshape(x.shape)
 
     def segment_at(self, x_left: float) -> int:
         """Index of the segment containing x (from the left end); a boundary goes right."""
@@ -173,7 +242,7 @@ class Case:
 
     @property
     def stiffnesses(self) -> np.ndarray:
-        """k of every segment, N/m^2."""
+        """k of every segment (at its left end, if graded), N/m^2."""
         return np.array([s.k for s in self.foundation])
 
     # -- load path ----------------------------------------------------------
@@ -245,7 +314,7 @@ def load_wavenumber(case: "Case", v: float) -> float:
     """The largest wavenumber a moving load excites (1/m): sqrt(2) beta of the stiffest
     segment (the static shape's) or v sqrt(mu / EI) (bending waves keeping pace with the load).
     Methods size their modes, meshes and steps from it."""
-    kmax = max(s.k for s in case.foundation)
+    kmax = case.k_max
     return max(math.sqrt(2.0) * winkler_beta(case.beam, kmax), v * math.sqrt(case.beam.mu / case.beam.EI))
 
 
@@ -266,7 +335,7 @@ def default_modes(case: "Case", v: float, factor: float, length: float) -> int:
 def free_wave_frequency(case: "Case", v: float) -> float:
     """omega_c (rad/s) of a free bending wave at the load wavenumber on the stiffest segment."""
     kappa = load_wavenumber(case, v)
-    kmax = max(s.k for s in case.foundation)
+    kmax = case.k_max
     return math.sqrt((case.beam.EI * kappa**4 + kmax) / case.beam.mu)
 
 

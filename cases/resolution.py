@@ -87,6 +87,22 @@ def envelope_sampling(per_period: int, method: str) -> tuple[str, ...]:
     return ()
 
 
+# Fewest uniform sub-segments a staircase gives a graded segment per shortest wavelength
+# (a step of a quarter wavelength scatters that wave as a jump of its own).
+STAIRCASE_PER_WAVELENGTH = 4
+
+
+def staircase(case: Case, v: float, steps: int, method: str) -> tuple[str, ...]:
+    """A graded segment cut into sub-segments longer than 1/STAIRCASE_PER_WAVELENGTH wavelength."""
+    longest = max((s.length for s in case.foundation if s.graded), default=0.0)
+    lam = shortest_wavelength(case, v)
+    if longest and longest / steps > lam / STAIRCASE_PER_WAVELENGTH:
+        return (f"{method}: a staircase of {steps} sub-segments over the {longest:g} m graded segment steps "
+                f"{longest / steps:.3g} m, more than 1/{STAIRCASE_PER_WAVELENGTH} of the shortest excited "
+                f"wavelength {lam:.3g} m: the grading is not resolved",)
+    return ()
+
+
 def modes(case: Case, v: float, count: int, length: float, method: str) -> tuple[str, ...]:
     """``count`` modes on a beam (or half) of ``length`` against the load wavenumber."""
     need = math.ceil(MODE_WAVENUMBER_FACTOR * load_wavenumber(case, v) * length / math.pi)

@@ -65,7 +65,9 @@ def system(case: Case, mesh: Mesh, mass: str = "consistent", foundation: str = "
     n = mesh.n_dofs
     Kb = _assemble(mesh, elements.stiffness(EI, mesh.h), n)
     if foundation == "consistent":
-        Kf = _assemble(mesh, elements.consistent_mass(mesh.k, mesh.h), n)
+        blocks = elements.consistent_mass(mesh.k, mesh.h)
+        blocks[mesh.graded] = elements.varying_mass(mesh.k_gauss, mesh.h[mesh.graded])
+        Kf = _assemble(mesh, blocks, n)
     elif foundation == "nodal":
         Kf = _assemble(mesh, elements.lumped_mass(mesh.k, mesh.h), n)
     else:

@@ -27,6 +27,31 @@ def consistent_mass(mu, h) -> np.ndarray:
     return mu * h / 420.0 * base * _powers(h, (0, 1, 0, 1))
 
 
+# Gauss-Legendre points for a modulus that varies inside an element: exact to degree 11, so
+# for a linear k (k N_i N_j has degree 7) and, to round-off, for a cosine grading over a zone
+# longer than the element (its next Taylor term is below (pi h / l)^12 / 12!).
+GAUSS_POINTS = 6
+
+
+def gauss_points(h) -> tuple[np.ndarray, np.ndarray]:
+    """The local positions s (E, G) in [0, h] and weights (E, G) of the element rule."""
+    g, wg = np.polynomial.legendre.leggauss(GAUSS_POINTS)
+    h = np.asarray(h, float)[:, None]
+    return 0.5 * h * (1.0 + g[None, :]), 0.5 * h * wg[None, :]
+
+
+def varying_mass(values, h) -> np.ndarray:
+    """int f N^T N dx for f given at the :func:`gauss_points` (E, G): a graded foundation.
+
+    >>> h = np.array([2.0])
+    >>> bool(np.allclose(varying_mass(np.full((1, GAUSS_POINTS), 3.0), h), consistent_mass(3.0, h)))
+    True
+    """
+    s, wq = gauss_points(h)
+    N = shape_functions(s, np.asarray(h, float)[:, None])  # (E, G, 4)
+    return np.einsum("eg,egi,egj->eij", wq * np.asarray(values, float), N, N)
+
+
 def lumped_mass(mu, h) -> np.ndarray:
     """mu h / 2 on each translational DOF, no rotary inertia (as nodal springs carry k h)."""
     h = np.asarray(h, float)

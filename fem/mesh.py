@@ -7,19 +7,23 @@
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from cases import Case, CaseError
+
+from . import elements
 
 
 @dataclass(frozen=True)
 class Mesh:
     x: np.ndarray  # node positions from the left end, m
     h: np.ndarray  # element lengths
-    k: np.ndarray  # foundation modulus per element, N/m^2
+    k: np.ndarray  # foundation modulus per element (its mean over a graded element), N/m^2
     segment: np.ndarray  # foundation segment of each element
+    graded: np.ndarray = field(default_factory=lambda: np.zeros(0, int))  # elements with a varying k
+    k_gauss: np.ndarray = field(default_factory=lambda: np.zeros((0, elements.GAUSS_POINTS)))  # their k
 
     @property
     def n_elements(self) -> int:
@@ -55,6 +59,11 @@ def breaks(case: Case, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def build(case: Case, h: float) -> Mesh:
-    """The Hermite mesh on :func:`breaks`."""
+    """The Hermite mesh on :func:`breaks`; a graded segment's k at each element's Gauss points."""
     x, lengths, segment = breaks(case, h)
-    return Mesh(x=x, h=lengths, k=case.stiffnesses[segment], segment=segment)
+    k = case.stiffnesses[segment].astype(float)
+    graded = np.flatnonzero([case.foundation[i].graded for i in segment])
+    s, wq = elements.gauss_points(lengths[graded])
+    k_gauss = case.k_at(x[graded][:, None] + s)
+    k[graded] = (wq * k_gauss).sum(axis=1) / lengths[graded]
+    return Mesh(x=x, h=lengths, k=k, segment=segment, graded=graded, k_gauss=k_gauss)

@@ -37,7 +37,11 @@ MAX_ELEMENT_SIZE = 0.25
 # Default step: at most a quarter element of load travel per step, and the shared period bound.
 STEP_ELEMENT_FRACTION = 0.25
 # The mesh part of the own estimate (see _own_estimate).
-MAX_MESH_ORDER = 4.0
+# The largest mesh order the estimate fits. Hermite cubics converge at order 4 on smooth
+# fields, but under a moving load the finest meshes showed 3: on design_bridge_approach at
+# 300 km/h the error at h = 0.236 m and h / 2 is 2.4e-4 and 3.0e-5 of the peak, while the
+# 2h / 4h difference fits 4, which left the estimate at 0.96 x the true error.
+MAX_MESH_ORDER = 3.0
 MESH_SAFETY = 2.0
 
 OPTIONS = (
@@ -176,7 +180,7 @@ def _own_estimate(s: Setup, case: Case, v: float, times, w) -> float:
     Time: Newmark is second order, so the same run at 2 dt differs from this one by about 3
     times its step error; the whole difference is taken. Mesh: the same dt on meshes of 2 h
     and 4 h; with an error ~ h^p, err(h) ~ |w_h - w_2h| / (2^p - 1), p fitted from the two
-    differences within [1, MAX_MESH_ORDER] (Hermite cubics converge at order 4), times
+    differences within [1, MAX_MESH_ORDER] (see MAX_MESH_ORDER), times
     MESH_SAFETY.
     """
     peak = np.abs(w).max()
@@ -206,6 +210,7 @@ class FiniteElements(Method):
     entries = frozenset({"rest", "steady"})
     carries_axles = True  # a train's axles in one march (LoadSet): superposition checked, not assumed
     envelopes = True
+    graded = True  # a varying k integrated in each element (fem.elements.varying_mass)
     options = OPTIONS
 
     def _applicability(self, case, v, options=None):

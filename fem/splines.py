@@ -63,7 +63,7 @@ def system(case: Case, h: float, degree: int = 3, gauss: int | None = None) -> S
     a, b = sp_.breaks[:-1], sp_.breaks[1:]
     xq = ((a + b)[:, None] / 2 + (b - a)[:, None] / 2 * g[None, :]).ravel()
     wq = ((b - a)[:, None] / 2 * wg[None, :]).ravel()
-    kq = case.stiffnesses[case.segments_at(xq)]
+    kq = case.k_at(xq)  # a graded k is sampled where the rule needs it (exact for linear k)
     B0 = sp_.evaluate(xq)
     B2 = sp.csr_matrix(_derivative_matrix(sp_, xq, 2))
     W = sp.diags(wq)

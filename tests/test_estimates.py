@@ -1,15 +1,17 @@
 """Each method's own error estimate against its true error on every shipped run: at least the
 true error (it does not flatter) and within 10 times it (it is informative). The truth is the
-global modes with three times their default modes."""
+global modes with three times their default modes (on a graded case: twice their staircase)."""
 import numpy as np
 import pytest
 
 import cases
-from analytic import global_modes
+from analytic import global_modes, staircase
 from compare import methods
 from compare.metrics import resample
 
-RUNS = [(name, i) for name in cases.bundled_names() for i, _ in enumerate(cases.load(name).runs)]
+# every shipped run; of a graded case its first (its truth, on twice the staircase, costs ~30 s)
+RUNS = [(name, i) for name in cases.bundled_names() for i, _ in enumerate(cases.load(name).runs)
+        if i == 0 or not cases.load(name).graded]
 ESTIMATING = ("global-modes", "half-beams", "fem", "homogeneous")
 CHECKS = [(name, i, m) for name, i in RUNS for m in ESTIMATING
           if methods.get(m).applicable(cases.load(name), cases.load(name).runs[i].v) is None]
@@ -22,7 +24,12 @@ def truths():
         case = cases.load(name)
         run = case.runs[i]
         modes = 3 * global_modes.default_modes(case, run.v)
-        out[name, i] = methods.run(case, "global-modes", run, {"modes": modes})
+        if case.graded:  # twice the staircase (extrapolated: ~1e-6 of the peak on the shipped wedges);
+            # the modal part of the default's error is ~5e-7 there, so its modes suffice
+            opts = {"staircase": 2 * staircase.default_steps(case, run.v)}
+        else:
+            opts = {"modes": modes}
+        out[name, i] = methods.run(case, "global-modes", run, opts)
     return out
 
 
