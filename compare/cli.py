@@ -11,7 +11,7 @@ import sys
 import time
 import warnings
 
-from cases import CaseError, ResolutionWarning, bundled_names, load
+from cases import CaseError, ResolutionWarning, bundled_names, critical_velocity, load
 from cases.method import train_length
 
 from . import methods
@@ -19,7 +19,7 @@ from .interrupt import Interrupted, interruptible
 from .io import write_json
 
 # options whose value may start with '-' (load positions, velocities, numeric settings)
-_VALUE_OPTIONS = {"--positions", "--v", "--envelope-window"} | {opt.flag for m in methods.REGISTRY.values() for opt in m.options
+_VALUE_OPTIONS = {"--positions", "--v", "--envelope-window", "--lengths", "--speeds", "--target", "--margin"} | {opt.flag for m in methods.REGISTRY.values() for opt in m.options
                                           if opt.kind in ("int", "float")}
 
 
@@ -104,6 +104,19 @@ def parser() -> argparse.ArgumentParser:
     swp.add_argument("--scheduler", metavar="ADDRESS", help="a Dask distributed scheduler (pip install beamjump[cluster])")
     swp.add_argument("--spots", type=int, default=3, help="spot checks by half-beams and FE per case")
 
+    des = sub.add_parser("design", help="graded transition design: the zone length and shape that tame the jump")
+    des.add_argument("case", help="a case with a [transition] table")
+    des.add_argument("--lengths", type=_floats, default=None, help="zone lengths, m (default 0,5,10,20,30)")
+    des.add_argument("--shapes", default=None, help="linear, cosine, stepsN (default linear,cosine,steps3)")
+    speeds = des.add_mutually_exclusive_group()
+    speeds.add_argument("--v", type=_floats, default=None, help="speeds, m/s (default: the case's runs)")
+    speeds.add_argument("--speeds", type=_floats, default=None, metavar="MIN,MAX,COUNT", help="a speed sweep")
+    des.add_argument("--target", type=float, default=None, help="allowed amplification over 1 (default 0.1)")
+    des.add_argument("--margin", type=float, default=None, help="m either side of the zone (default 10)")
+    des.add_argument("--out", default="designs")
+    des.add_argument("--workers", type=int, default=2)
+    des.add_argument("--scheduler", metavar="ADDRESS", help="a Dask distributed scheduler")
+
     spc = sub.add_parser("spectrum", help="FE frequency errors vs mesh and formulation, mode-order swaps")
     spc.add_argument("cases", nargs="*", help="cases with a [spectrum] section (default: the bundled two)")
     spc.add_argument("--out", default="reports")
@@ -121,7 +134,7 @@ def main(argv=None) -> int:
     try:
         with interruptible():
             return {"info": _info, "run": _run, "modes": _modes, "report": _report, "methods": _methods,
-                    "sweep": _sweep, "spectrum": _spectrum}[args.command](args)
+                    "sweep": _sweep, "spectrum": _spectrum, "design": _design}[args.command](args)
     except CaseError as exc:
         print(f"beamjump: error: {exc}", file=sys.stderr)
         return 2
@@ -150,9 +163,18 @@ def _info(args) -> int:
     print(f"  supports  left {case.supports.left}, right {case.supports.right}")
     x = case.from_left(0.0)
     for i, (s, v) in enumerate(zip(case.foundation, vcr)):
-        print(f"  segment {i}  {x:9.2f} .. {x + s.length:9.2f} m   k = {s.k / 1e3:10.1f} kN/m^2   "
-              f"v_cr = {v:7.1f} m/s")
+        if s.graded:
+            v_end = critical_velocity(case.beam, s.k_end)
+            print(f"  segment {i}  {x:9.2f} .. {x + s.length:9.2f} m   k = {s.k / 1e3:10.1f} -> "
+                  f"{s.k_end / 1e3:.1f} kN/m^2 ({s.shape})   v_cr = {v:7.1f} -> {v_end:.1f} m/s")
+        else:
+            print(f"  segment {i}  {x:9.2f} .. {x + s.length:9.2f} m   k = {s.k / 1e3:10.1f} kN/m^2   "
+                  f"v_cr = {v:7.1f} m/s")
         x += s.length
+    if "transition" in case.extra:
+        t = case.extra["transition"]
+        print(f"  transition {t.label} zone of {t.length:g} m from {t.k_from / 1e3:g} to {t.k_to / 1e3:g} kN/m^2 "
+              f"(starts at 0 m, after {t.before:g} m)")
     ld = case.load
     if ld is None:
         print("  load      none")
@@ -173,6 +195,8 @@ def _info(args) -> int:
             "name": case.name, "title": case.title, "length": case.length,
             "critical_velocity": vcr,
             "segments": [{"length": s.length, "k": s.k, "critical_velocity": v}
+                         | ({"k_end": s.k_end, "shape": s.shape,
+                             "critical_velocity_end": critical_velocity(case.beam, s.k_end)} if s.graded else {})
                          for s, v in zip(case.foundation, vcr)],
             "supports": {"left": case.supports.left, "right": case.supports.right},
             "load": None if ld is None else {
@@ -330,6 +354,28 @@ def _sweep(args) -> int:
         if importlib.util.find_spec("dask") is None or importlib.util.find_spec("dask.distributed") is None:
             raise CaseError("--scheduler: dask is not installed (pip install beamjump[cluster])")
     return sweep.main(names, args.out, args.workers, args.scheduler, args.spots)
+
+
+def _design(args) -> int:
+    from . import design
+
+    if args.workers < 1:
+        raise CaseError(f"workers: must be >= 1, got {args.workers}")
+    speeds = args.v
+    if args.speeds is not None:
+        if len(args.speeds) != 3 or not args.speeds[2].is_integer() or args.speeds[2] < 2 \
+                or not 0 < args.speeds[0] < args.speeds[1]:
+            raise CaseError(f"speeds: must be MIN,MAX,COUNT with 0 < MIN < MAX and an integer COUNT >= 2, "
+                            f"got {','.join(f'{x:g}' for x in args.speeds)}")
+        import numpy as np
+        speeds = np.linspace(args.speeds[0], args.speeds[1], int(args.speeds[2])).tolist()
+    shapes = [s for s in (args.shapes or ",".join(design.DEFAULT_SHAPES)).split(",") if s.strip()]
+    _load(args.case)
+    return design.main(args.case, lengths=args.lengths if args.lengths is not None else design.DEFAULT_LENGTHS,
+                       shapes=shapes, speeds=speeds,
+                       target=design.DEFAULT_TARGET if args.target is None else args.target,
+                       margin=design.DEFAULT_MARGIN if args.margin is None else args.margin,
+                       out=args.out, workers=args.workers, scheduler=args.scheduler)
 
 
 def _spectrum(args) -> int:

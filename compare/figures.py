@@ -174,3 +174,43 @@ def envelopes(path, v, results, interfaces=(0.0,)):
     ax.legend(fontsize=7)
     ax.grid(True, lw=0.3)
     return _save(fig, path)
+
+
+def _design_curve(results, shape, v, quantity):
+    from .design.findings import curves
+    return np.array(curves(results, shape, v, quantity)).T
+
+
+def design_lengths(path, case, results, shapes, speeds, target):
+    """Amplification over the local steady state against zone length: a panel per quantity,
+    a curve per shape and speed, the target dashed."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), squeeze=False)
+    for ax, quantity in zip(axes[0], ("down", "up")):
+        for i, shape in enumerate(shapes):
+            for j, v in enumerate(speeds):
+                length, amp = _design_curve(results, shape, v, quantity)
+                ax.plot(length, amp, marker="o", ms=3, color=f"C{i}", ls=("-", "--", ":", "-.")[j % 4],
+                        label=f"{shape}, {3.6 * v:.0f} km/h")
+        ax.axhline(1.0 + target, color="0.5", lw=0.8, ls="--")
+        ax.set_xlabel("zone length (m)")
+        ax.set_ylabel(f"amplification of max {'downward' if quantity == 'down' else 'upward'} w")
+        ax.grid(alpha=0.3)
+    axes[0, 1].legend(fontsize=7, ncol=2)
+    fig.suptitle(f"{case.name}: amplification near the transition over the local steady state", fontsize=10)
+    return _save(fig, path)
+
+
+def design_speeds(path, case, results, target):
+    """Amplification of the downward maximum against speed, a curve per grading."""
+    fig, ax = plt.subplots(figsize=(9, 4))
+    for i, res in enumerate(results):
+        v = np.array([r["v"] for r in res["rows"]])
+        ax.plot(v, [r["amplification_down"] for r in res["rows"]], color=f"C{i % 10}", lw=1.0,
+                label=f"{res['shape']} {res['length']:g} m")
+    ax.axhline(1.0 + target, color="0.5", lw=0.8, ls="--")
+    ax.set_xlabel("v (m/s)")
+    ax.set_ylabel("amplification of max downward w")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=3)
+    ax.set_title(f"{case.name}: amplification over the local steady state", fontsize=10)
+    return _save(fig, path)

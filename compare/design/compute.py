@@ -1,0 +1,122 @@
+"""One grading of a design study: the maxima near the transition at every speed.
+
+The global modes of the graded track, as a staircase (:mod:`analytic.staircase`) of
+STEPS_PER_WAVELENGTH sub-segments per shortest load wavelength at the fastest speed and its
+half, extrapolated (Richardson) point by point, are computed once per grading; at each speed
+the passage envelope (:mod:`analytic.envelope`, the train's axles delayed and summed) is
+sampled PERIOD_SAMPLES times a free-wave period, without the quasi-static correction (the
+modes reach 6 x the load wavenumber at the fastest speed), on the points every DX m within
+``margin`` m of the zone.
+
+Each maximum is set against the homogeneous steady state of the local stiffness: at every
+point x near the zone, the envelope over the largest steady-state w on an infinite beam with
+k(x) (the same load, speed and damping), and the amplification is the largest of those
+ratios. The steady state depends on k and v only, so it is tabulated once per speed on
+STEADY_NODES stiffnesses and interpolated in log k (:func:`steady_table`).
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from analytic import envelope, global_modes, staircase, steady_state
+from cases import Case, CaseError, load, method
+
+STEPS_PER_WAVELENGTH = 4  # with Richardson: ~1e-3 of the peak on a 20 m wedge (the method's 8 leave ~1e-4)
+PERIOD_SAMPLES = 8  # as the train sweep: 1.5e-4 .. 5e-3 of the peak against the report's envelope
+DX = 0.2  # m between points near the zone
+STEADY_NODES = 17  # stiffnesses of the steady-state table (log-spaced; cubic in log k)
+SUDDEN = "sudden"  # the label of a zone of length 0 (every shape is the same jump)
+_MODES: dict = {}  # per worker process: each grading's staircases, modes and shapes
+
+
+def graded_case(case: Case, length: float, shape: str, steps: int = 0) -> Case:
+    """The case with its [transition] zone replaced (before and beam_length kept)."""
+    design = case.extra.get("transition")
+    if design is None:
+        raise CaseError(f"transition: case {case.name!r} has no [transition] table (the design study grades it)")
+    graded = design.with_grading(length, shape, steps)
+    return replace(case, foundation=graded.segments(), extra={**case.extra, "transition": graded})
+
+
+def near_zone(case: Case, margin: float) -> np.ndarray:
+    """Points every DX m from ``margin`` before the zone to ``margin`` after it, from the left end."""
+    design = case.extra["transition"]
+    lo = max(0.0, design.before - margin)
+    hi = min(case.length, design.before + design.length + margin)
+    return np.linspace(lo, hi, int(round((hi - lo) / DX)) + 1)
+
+
+def steady_table(case: Case, v: float) -> dict:
+    """The steady state's largest w and -w on STEADY_NODES stiffnesses from k_min to k_max."""
+    ks = np.geomspace(case.k_min, case.k_max, STEADY_NODES) if case.k_max > case.k_min else np.array([case.k_min])
+    c = case.damping.c if case.damping.kind == "viscous" else 0.0
+    rows = [steady_state.train_extremes(case.beam, float(k), v, c, case.load.axle_set) for k in ks]
+    return {"v": float(v), "k": ks.tolist(), "down": [r[0] for r in rows], "up": [r[1] for r in rows]}
+
+
+def steady_at(table: dict, k: np.ndarray, key: str) -> np.ndarray:
+    """The tabulated steady-state extreme at stiffnesses k (cubic in log k, log of the value)."""
+    ks, values = np.log(table["k"]), np.log(np.maximum(table[key], 1e-300))
+    if ks.size == 1:
+        return np.full(np.shape(k), np.exp(values[0]))
+    return np.exp(CubicSpline(ks, values)(np.log(k)))
+
+
+def staircases(case: Case, v_max: float) -> list[tuple[Case, object]]:
+    """The grading's staircase and its half (or the case itself if nothing is graded), with
+    their damped modes for speeds up to v_max."""
+    count = global_modes.default_modes(case, v_max)
+    if not case.graded:
+        return [(case, global_modes.damped_modes(case, count).modes)]
+    steps = staircase.default_steps(case, v_max, STEPS_PER_WAVELENGTH)
+    return [(s, global_modes.damped_modes(s, count).modes)
+            for s in (staircase.staircase(case, steps), staircase.staircase(case, steps // 2))]
+
+
+def _prepared(case_ref: str, case: Case, v_max: float, margin: float):
+    key = (case_ref, case.extra["transition"], v_max, margin)
+    if key not in _MODES:
+        x = near_zone(case, margin)
+        _MODES[key] = (x, [(s, ms, ms.shapes(x)) for s, ms in staircases(case, v_max)])
+    return _MODES[key]
+
+
+def envelope_near_zone(case_ref: str, case: Case, v: float, v_max: float, margin: float):
+    """(x, down, up) at v over the whole passage, extrapolated in the staircase's count."""
+    x, stairs = _prepared(case_ref, case, v_max, margin)
+    t0, t1 = (case.time_along(p, v) for p in method.passage(case))
+    found = [envelope.envelope(ms, s, v, x, t0, t1, static=False, per_period=PERIOD_SAMPLES, phi=phi)[:2]
+             for s, ms, phi in stairs]
+    if len(found) == 1:
+        return x, *found[0]
+    (down, up), (down_half, up_half) = found
+    return x, staircase.richardson(down, down_half), staircase.richardson(up, up_half)
+
+
+def grading(case_ref: str, item: tuple, speeds: tuple, tables: tuple, margin: float) -> dict:
+    """Every speed of one grading ``item`` = (length, shape, steps): one row per speed with the
+    largest downward and upward w near the zone, where, and their amplifications."""
+    length, shape, steps = item
+    case = graded_case(load(case_ref), length, shape, steps)
+    v_max = max(speeds)
+    rows = []
+    for v, table in zip(speeds, tables):
+        x, down, up = envelope_near_zone(case_ref, case, v, v_max, margin)
+        k = case.k_at(x)
+        row = {"v": float(v)}
+        for key, values in (("down", down), ("up", up)):
+            ratio = values / steady_at(table, k, key)
+            i, j = int(np.argmax(values)), int(np.argmax(ratio))
+            row |= {key: float(values[i]), f"{key}_at": float(case.from_left(x[i])),
+                    f"amplification_{key}": float(ratio[j]), f"amplification_{key}_at": float(case.from_left(x[j]))}
+        rows.append(row)
+    _, stairs = _prepared(case_ref, case, v_max, margin)
+    return {"length": float(length), "shape": label(length, shape, steps), "rows": rows,
+            "segments": [len(s.foundation) for s, _, _ in stairs], "modes": stairs[0][1].count}
+
+
+def label(length: float, shape: str, steps: int) -> str:
+    return SUDDEN if length == 0 else (f"steps{steps}" if shape == "steps" else shape)
