@@ -318,6 +318,12 @@ def _modes(args) -> int:
         raise CaseError(f"--shapes: must lie in 0..{args.count}, got {args.shapes}")
     if args.samples < 2:
         raise CaseError(f"--samples: must be >= 2, got {args.samples}")
+    stairs = None
+    if case.graded:  # the global modes' staircase at their default count (for the case's speed)
+        from analytic import staircase
+        stairs = staircase.default_steps(case, case.load.v if case.load else 0.0)
+        case = staircase.staircase(case, stairs)
+        print(f"{case.name}: graded segments as a staircase of {stairs} uniform sub-segments each")
     t0 = time.perf_counter()
     found = global_modes.find(case, args.count, with_shapes=False)
     runtime = time.perf_counter() - t0
@@ -329,7 +335,7 @@ def _modes(args) -> int:
         print(f"  ...   mode {args.count}: omega = {found.omega[-1]:.10g} rad/s")
     if args.json:
         out = {"case": case.name, "omega": found.omega.tolist(), "n_below_kmax": found.n_below_kmax,
-               "runtime_s": runtime}
+               "runtime_s": runtime, "staircase": stairs}
         if args.shapes:
             x = np.linspace(0.0, case.length, args.samples)
             ms = global_modes.shapes(case, found.excess[:args.shapes])

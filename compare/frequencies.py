@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from analytic import global_modes
+from analytic import global_modes, staircase
 from cases import Case, CaseError
 from fem import eigen
 from fem import solve as fem_solve
@@ -36,8 +36,11 @@ def compare(case: Case, results: dict, skipped: dict, folder, figs: list, count:
     sysm = fem_solve.system(case, opts["element_size"], opts["element"], opts["mass"], opts["foundation"])
     mesh = sysm.mesh
     n = int(min(count, sysm.free.size // 3))
+    # a graded zone as the global modes' default staircase at the case's speed (its
+    # frequencies carry the staircase's O(steps^-2) error beside the FE's own)
+    stepped = staircase.staircase(case, staircase.default_steps(case, case.load.v)) if case.graded else case
     try:
-        found = global_modes.find(case, n)
+        found = global_modes.find(stepped, n)
     except CaseError:
         return None
     spec = eigen.spectrum(sysm, count=min(n + 20, sysm.free.size - 2))

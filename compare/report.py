@@ -16,7 +16,7 @@ import numpy as np
 import warnings
 
 import analytic
-from analytic import envelope, global_modes, modal
+from analytic import envelope, global_modes, modal, staircase
 from cases import Case, ResolutionWarning, bundled_names, load, plain
 from cases.method import train_length
 
@@ -222,12 +222,15 @@ def _space_time(case: Case, folder: Path, figs: list) -> None:
         method = methods.get(global_modes.METHOD)
         if method.applicable(case, run.v):
             return
-        ms = global_modes.damped_modes(case, global_modes.default_modes(case, run.v)).modes
+        # a graded zone on the method's default staircase (a picture: no extrapolation)
+        case_s = staircase.staircase(case, staircase.default_steps(case, run.v)) if case.graded else case
+        ms = global_modes.damped_modes(case_s, global_modes.default_modes(case, run.v)).modes
         x = np.linspace(0.0, case.length, SPACE_TIME_POINTS)
         # the whole passage: until the last axle has left
         exit_time = case.load_exit_time * case.load.v / run.v + train_length(case.load) / run.v
         t = np.linspace(0.0, exit_time, SPACE_TIME_TIMES)
-        w = envelope.train_field(ms, case, run.v, x, t) if case.load.is_train else modal.field(ms, case, run.v, x, t)
+        w = envelope.train_field(ms, case_s, run.v, x, t) if case.load.is_train else \
+            modal.field(ms, case_s, run.v, x, t)
         name = f"space_time_v{run.v:g}.png"
         figures.space_time(folder / name, case.from_left(x), t, w, run.v,
                            case.from_left(np.array(case.interfaces)))

@@ -310,3 +310,18 @@ def test_bad_design_options_exit_2_with_one_line(tmp_path, capsys, argv, needle)
 def test_a_design_on_a_case_without_a_transition_is_refused(capsys):
     assert main(["design", "case_study_2", "--v", "90"]) == 2
     assert "has no [transition] table" in capsys.readouterr().err
+
+
+def test_modes_of_a_graded_beam_lie_between_those_of_its_softest_and_stiffest_uniform_twins(tmp_path):
+    """k enters the Rayleigh quotient monotonically: k_from <= k(x) <= k_to everywhere bounds
+    every natural frequency by the uniform beams' on k_from and k_to (closed form, pinned)."""
+    path = design_file(tmp_path)
+    out = tmp_path / "modes.json"
+    assert main(["modes", str(path), "--count", "40", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    omega = np.array(data["omega"])
+    EI, L, n = 210e9 * 6110e-8, 150.0, np.arange(1, 41)
+    bending = EI * (n * np.pi / L) ** 4
+    low, high = np.sqrt((bending + 20e6) / MU), np.sqrt((bending + 40e6) / MU)
+    assert data["staircase"] >= staircase.MIN_STEPS
+    assert np.all(omega >= low * (1 - 1e-12)) and np.all(omega <= high * (1 + 1e-12))
