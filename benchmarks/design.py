@@ -11,6 +11,7 @@ Prints:
 
 ``--quick`` skips the 100-speed study.
 """
+import json
 import sys
 import tempfile
 import time
@@ -33,6 +34,12 @@ def study():
         design.main(CASE, speeds=np.linspace(40.0, 600.0, 100).tolist(), out=out, workers=2)
         print(f"design study 5 lengths x 3 shapes x 100 speeds, 2 workers: {time.perf_counter() - t0:.1f} s "
               "(target 300 s)")
+        found = json.loads((Path(out) / CASE / "findings.json").read_text())
+        for shape in design.DEFAULT_SHAPES:  # where longer zones did worse, per shape
+            bad = [c for c in found["counterexamples"] if c["shape"] == shape]
+            speeds = sorted({c["v"] for c in bad})
+            print(f"  {shape}: {len(bad)} counterexamples" +
+                  (f", at {len(speeds)} speeds from {speeds[0]:.1f} to {speeds[-1]:.1f} m/s" if bad else ""))
 
 
 def staircase_convergence():
