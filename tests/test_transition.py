@@ -325,3 +325,12 @@ def test_modes_of_a_graded_beam_lie_between_those_of_its_softest_and_stiffest_un
     low, high = np.sqrt((bending + 20e6) / MU), np.sqrt((bending + 40e6) / MU)
     assert data["staircase"] >= staircase.MIN_STEPS
     assert np.all(omega >= low * (1 - 1e-12)) and np.all(omega <= high * (1 + 1e-12))
+
+
+def test_a_staircase_coarser_than_a_quarter_wavelength_warns_and_is_recorded():
+    case = graded(length=20.0, damping={"c": C})
+    with pytest.warns(cases.ResolutionWarning, match="staircase of 2 sub-segments over the 20 m graded segment"):
+        res = methods.run(case, "global-modes", Run(100.0, (5.0,)), {"staircase": 2, "modes": 200})
+    assert any("staircase of 2" in w for w in res.warnings)
+    fine = methods.run(case, "global-modes", Run(100.0, (5.0,)), {"modes": 200})
+    assert not fine.warnings
