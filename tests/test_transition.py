@@ -334,3 +334,27 @@ def test_a_staircase_coarser_than_a_quarter_wavelength_warns_and_is_recorded():
     assert any("staircase of 2" in w for w in res.warnings)
     fine = methods.run(case, "global-modes", Run(100.0, (5.0,)), {"modes": 200})
     assert not fine.warnings
+
+
+def test_a_trains_design_amplification_is_its_envelope_over_its_steady_state(tmp_path):
+    """A two-axle train: the study's maximum against the method's envelope, and its steady
+    state against the two single-axle steady fields superposed in the test."""
+    d = graded_dict(damping={"c": C})
+    del d["foundation"]
+    d["transition"] = {"k_from": 20e6, "k_to": 40e6, "length": 10.0, "before": 60.0, "beam_length": 150.0}
+    d["load"] = {"v": 100.0, "axles": [{"offset": 0.0, "P": 100e3}, {"offset": 2.5, "P": 100e3}]}
+    d["name"] = "tiny_train_design"
+    path = tmp_path / "tiny_train_design.toml"
+    path.write_text(to_toml(d))
+    [zone] = run_design(str(path), [10.0], ["linear"], [100.0], out=tmp_path / "out", workers=1)
+    case = compute.graded_case(cases.load(str(path)), 10.0, "linear")
+    env = methods.envelope(case, "global-modes", 100.0, {"points": 1501})
+    near = (env.x >= -10.0) & (env.x <= 20.0)
+    xi = np.linspace(-40.0, 40.0, 160001)
+    k = case.k_at(case.to_left(env.x[near]))
+    ss = []
+    for kk in k[::25]:
+        w = sum(steady_state.deflection(case.beam, float(kk), 100.0, C, 100e3, xi + off) for off in (0.0, 2.5))
+        ss.append(w.max())
+    assert zone["rows"][0]["down"] == pytest.approx(env.down[near].max(), rel=2e-3)
+    assert zone["rows"][0]["amplification_down"] >= (env.down[near][::25] / np.array(ss)).max() * (1 - 3e-3)
