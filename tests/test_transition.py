@@ -307,6 +307,16 @@ def test_bad_design_options_exit_2_with_one_line(tmp_path, capsys, argv, needle)
     assert len(err) == 1 and needle in err[0]
 
 
+def test_a_design_with_damping_the_steady_state_cannot_carry_is_refused(tmp_path, capsys):
+    d = graded_dict(damping={"log_decrement": 0.1})
+    del d["foundation"]
+    d["transition"] = {"k_from": 20e6, "k_to": 40e6, "length": 10.0, "before": 60.0, "beam_length": 150.0}
+    path = tmp_path / "modal_damping.toml"
+    path.write_text(to_toml(d))
+    assert main(["design", str(path), "--v", "90", "--out", str(tmp_path / "out")]) == 2
+    assert "damping: the design study's steady-state reference needs damping none or c" in capsys.readouterr().err
+
+
 def test_a_design_on_a_case_without_a_transition_is_refused(capsys):
     assert main(["design", "case_study_2", "--v", "90"]) == 2
     assert "has no [transition] table" in capsys.readouterr().err

@@ -80,6 +80,9 @@ def run_design(case_ref: str, lengths, shapes, speeds, margin: float = DEFAULT_M
         raise CaseError(f"v: the design study needs positive speeds, got {speeds!r}")
     if not margin > 0:
         raise CaseError(f"margin: must be positive, got {margin!r}")
+    if case.damping.kind not in ("none", "viscous"):  # the reference is the steady state's beam
+        raise CaseError(f"damping: the design study's steady-state reference needs damping none or c, got "
+                        f"{case.damping.kind}")
     tables = tuple(compute.steady_table(compute.graded_case(case, 0.0, "linear"), v) for v in speeds)
     folder = Path(out) / case.name
     folder.mkdir(parents=True, exist_ok=True)
