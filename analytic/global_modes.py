@@ -406,9 +406,11 @@ class GlobalModes(Method):
             down, up, t_down, t_up = fine
             return (staircase.richardson(down, coarse[0], steps / half),
                     staircase.richardson(up, coarse[1], steps / half), t_down, t_up), numerics, warnings
-        quarter = max(1, half // 2)
-        coarsest = solve(staircase.staircase(case, quarter))
         w = staircase.richardson(value, other, steps / half)
+        if half < 2:  # no quarter level: the unextrapolated value's error bounds the extrapolated one
+            return (w, fine[1] + (value - other) / ((steps / half) ** 2 - 1.0), fine[2]), numerics, warnings
+        quarter = half // 2
+        coarsest = solve(staircase.staircase(case, quarter))
         previous = staircase.richardson(other, coarsest[0], half / quarter)
         error = fine[1] + staircase.SAFETY * (w - previous) / ((steps / half) ** 4 - 1.0)
         return (w, error, fine[2]), numerics, warnings

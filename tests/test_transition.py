@@ -342,6 +342,7 @@ def test_a_staircase_coarser_than_a_quarter_wavelength_warns_and_is_recorded():
     with pytest.warns(cases.ResolutionWarning, match="staircase of 2 sub-segments over the 20 m graded segment"):
         res = methods.run(case, "global-modes", Run(100.0, (5.0,)), {"staircase": 2, "modes": 200})
     assert any("staircase of 2" in w for w in res.warnings)
+    assert np.isfinite(res.convergence) and np.all(np.isfinite(res.w))  # no quarter level at 2 steps
     fine = methods.run(case, "global-modes", Run(100.0, (5.0,)), {"modes": 200})
     assert not fine.warnings
 
