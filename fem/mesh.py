@@ -62,7 +62,7 @@ def build(case: Case, h: float) -> Mesh:
     """The Hermite mesh on :func:`breaks`; a graded segment's k at each element's Gauss points."""
     x, lengths, segment = breaks(case, h)
     k = case.stiffnesses[segment].astype(float)
-    graded = np.flatnonzero([case.foundation[i].graded for i in segment])
+    graded = np.flatnonzero(np.array([s.graded for s in case.foundation])[segment])
     s, wq = elements.gauss_points(lengths[graded])
     k_gauss = case.k_at(x[graded][:, None] + s)
     k[graded] = (wq * k_gauss).sum(axis=1) / lengths[graded]

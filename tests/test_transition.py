@@ -13,7 +13,6 @@ from cases import CaseError, NotApplicable, Run, Segment
 from compare import methods
 from compare.cli import main
 from compare.design import compute, run_design
-from compare.design.findings import needed_length
 from fem import static as fem_static
 from helpers import UIC60x2, case_dict, to_toml
 
@@ -282,7 +281,14 @@ def test_the_design_command_writes_lengths_csv_and_figures(tmp_path, capsys):
         assert (folder / name).is_file()
     curve = found["amplification"]["linear@90:down"]
     assert [c[0] for c in curve] == [0.0, 5.0, 10.0]
-    assert found["needed_length"]["linear@90:down"] == needed_length([tuple(c) for c in curve], 0.1)
+    need = found["needed_length"]["linear@90:down"]
+    # the definition, against the CSV's own rows: every studied length from the needed one on
+    # meets the target, and the studied length just below it does not
+    table = {(float(r[0]), r[1]): float(r[5]) for r in
+             (line.split(",") for line in (folder / "design.csv").read_text().splitlines()[1:])}
+    amp = {length: table[(length, "sudden" if length == 0 else "linear")] for length in (0.0, 5.0, 10.0)}
+    assert need is not None and all(a <= 1.1 for length, a in amp.items() if length >= need)
+    assert all(a > 1.1 for length, a in amp.items() if length < need) and min(amp) < need <= max(amp)
     rows = (folder / "design.csv").read_text().splitlines()
     assert len(rows) == 1 + 5  # header, the sudden jump once, two lengths x two shapes
     assert "| linear | 90.0 | 324 |" in capsys.readouterr().out
@@ -290,6 +296,9 @@ def test_the_design_command_writes_lengths_csv_and_figures(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, needle", [
     (["--shapes", "wedge"], "shapes: unknown shape 'wedge'"),
+    (["--shapes", ","], "shapes: give at least one shape"),
+    (["--lengths", ","], "lengths: give at least one zone length"),
+    (["--lengths", "nan"], "transition.length: must be >= 0, got nan"),
     (["--lengths", "0,-5"], "lengths: a zone length must be >= 0, got -5"),
     (["--lengths", "0,100"], "transition.length: a 100 m zone after 60 m leaves no uniform k_to part"),
     (["--v", "-90"], "v: the design study needs positive speeds"),

@@ -43,6 +43,10 @@ FIGURE_SPEEDS = 4  # speeds drawn against length (more: the amplification agains
 def gradings(lengths, shapes) -> list[tuple[float, str, int]]:
     """(length, shape, steps) to compute: every length x shape, the sudden jump once."""
     out, parsed = [], [parse_shape(s) for s in shapes]
+    if not parsed:
+        raise CaseError("shapes: give at least one shape (linear, cosine, stepsN), got none")
+    if not len(lengths):
+        raise CaseError("lengths: give at least one zone length, got none")
     for length in sorted(set(float(x) for x in lengths)):
         if length < 0:
             raise CaseError(f"lengths: a zone length must be >= 0, got {length:g}")
