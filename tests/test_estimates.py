@@ -1,6 +1,8 @@
 """Each method's own error estimate against its true error on every shipped run: at least the
 true error (it does not flatter) and within 10 times it (it is informative). The truth is the
 global modes with three times their default modes (on a graded case: twice their staircase)."""
+import functools
+
 import numpy as np
 import pytest
 
@@ -18,27 +20,26 @@ CHECKS = [(name, i, m) for name, i in RUNS for m in ESTIMATING
           if methods.get(m).applicable(cases.load(name), cases.load(name).runs[i].v) is None]
 
 
-@pytest.fixture(scope="module")
-def truths():
-    out = {}
-    for name, i in RUNS:
-        case = cases.load(name)
-        run = case.runs[i]
-        modes = 3 * global_modes.default_modes(case, run.v)
-        if case.graded:  # twice the staircase (extrapolated: ~1e-6 of the peak on the shipped wedges);
-            # the modal part of the default's error is ~5e-7 there, so its modes suffice
-            opts = {"staircase": 2 * staircase.default_steps(case, run.v)}
-        else:
-            opts = {"modes": modes}
-        out[name, i] = methods.run(case, "global-modes", run, opts)
-    return out
+@functools.lru_cache(maxsize=None)
+def truth(name, i):
+    """One run's truth, computed once per worker (the tests of one case share an xdist group,
+    tests/conftest.py, so it is computed once in all)."""
+    case = cases.load(name)
+    run = case.runs[i]
+    modes = 3 * global_modes.default_modes(case, run.v)
+    if case.graded:  # twice the staircase (extrapolated: ~1e-6 of the peak on the shipped wedges);
+        # the modal part of the default's error is ~5e-7 there, so its modes suffice
+        opts = {"staircase": 2 * staircase.default_steps(case, run.v)}
+    else:
+        opts = {"modes": modes}
+    return methods.run(case, "global-modes", run, opts)
 
 
 @pytest.mark.parametrize("name,i,method", CHECKS)
-def test_own_estimate_bounds_the_true_error_within_a_factor_10(name, i, method, truths):
+def test_own_estimate_bounds_the_true_error_within_a_factor_10(name, i, method):
     case = cases.load(name)
     run = case.runs[i]
-    truth = truths[name, i]
+    truth_run = truth(name, i)
     r = methods.run(case, method, run)
-    error = np.abs(resample(r, truth.x) - truth.w).max() / np.abs(truth.w).max()
+    error = np.abs(resample(r, truth_run.x) - truth_run.w).max() / np.abs(truth_run.w).max()
     assert error <= r.convergence <= 10 * error, (error, r.convergence)
