@@ -30,10 +30,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from cases import Case, CaseError, EnvelopeSolution, Method, Option, Solution, resolution
+from cases.method import VEHICLE_OPTIONS
+from cases.vehicle import passage_time
 from cases import default_modes as modes_rule
 from cases.model import THEORIES
 
-from . import assembly, envelope, modal, segments, staircase, theory_modes
+from . import assembly, envelope, modal, segments, staircase, theory_modes, vehicle_modes
 from .options import MODES_DOC, POINTS, STATIC_CORRECTION
 
 REL_TOL = 1e-14
@@ -370,9 +372,20 @@ class GlobalModes(Method):
                       f"{staircase.STEPS_PER_WAVELENGTH} per shortest load wavelength over the longest, at least "
                       f"{staircase.MIN_STEPS}, even)", minimum=2),
                Option("richardson", "bool", True, "extrapolate a graded segment's staircase from its count and "
-                      "half of it (removes the O(count^-2) error)"))
+                      "half of it (removes the O(count^-2) error), a vehicle run from its steps and half of them "
+                      "(removes the held contact force's O(dt) error)"),
+               Option("dt", "float", None, "vehicle runs: time step, s (default: the passage in an even number "
+                      "of steps of at most 0.03 / omega, omega the larger of the wheel's and the free wave's "
+                      "frequency)", positive=True)) + VEHICLE_OPTIONS
+    vehicles = True  # coupled to the modes, the contact force held over each step (analytic.vehicle_modes)
 
     def _applicability(self, case, v, options=None):
+        if case.load.vehicle is not None and case.graded:
+            return (f"{METHOD}: a vehicle on a graded segment would need the staircase's Richardson through the "
+                    "contact's coupling; use fem, or uniform segments")
+        if case.load.vehicle is not None and options and options.get("static_correction") is False:
+            return (f"{METHOD}: a vehicle run keeps the static correction (the held contact force needs the "
+                    "left-out modes' flexibility to stay stable)")
         if case.beam.theory != "euler-bernoulli" and case.damping.kind == "viscous":
             # modes orthogonal in mu w w + J theta theta are not orthogonal in c w w
             return (f"{METHOD}: viscous dashpots couple the modes of a {case.beam.theory} beam (its rotary "
@@ -380,6 +393,8 @@ class GlobalModes(Method):
         return None
 
     def _solve(self, case, run, options, times):
+        if case.load.vehicle is not None:
+            return self._solve_vehicle(case, run, options, times)
         count = options["modes"] or default_modes(case, run.v)
         x = np.linspace(0.0, case.length, options["points"])
         static = options["static_correction"]
@@ -395,6 +410,21 @@ class GlobalModes(Method):
                         numerics={"modes": count, "points": options["points"], "static_correction": static,
                                   "n_below_kmax": below, **numerics},
                         warnings=resolution.modes(case, run.v, count, case.length, METHOD) + warnings)
+
+    def _solve_vehicle(self, case, run, options, times):
+        count = options["modes"] or default_modes(case, run.v)
+        x = np.linspace(0.0, case.length, options["points"])
+        t_end = passage_time(case, run.v)
+        steps = vehicle_modes.default_steps(case, run.v) if options["dt"] is None else \
+            2 * int(np.ceil(t_end / options["dt"] / 2.0))
+        found = damped_modes(case, count)
+        w, trace, estimate, numerics = vehicle_modes.run(found.modes, case, run.v, x, times, steps,
+                                                         options["sample"], options["richardson"])
+        return Solution(x=x, w=w, convergence=estimate, vehicle=trace,
+                        numerics={"modes": count, "points": options["points"], "static_correction": True,
+                                  "n_below_kmax": found.n_below_kmax, "sample": options["sample"], **numerics},
+                        warnings=resolution.modes(case, run.v, count, case.length, METHOD) +
+                        resolution.time_step(case, run.v, numerics["dt"], METHOD))
 
     def _envelope(self, case, v, options, t_first, t_last):
         count = options["modes"] or default_modes(case, v)

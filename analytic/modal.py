@@ -230,6 +230,8 @@ def coordinates(modes: ModeSet, case: Case, v: float, times) -> np.ndarray:
 def load_position(case: Case, v: float, times) -> tuple[np.ndarray, np.ndarray]:
     """Load position from the left end at each time, and whether it is on the beam."""
     times = np.asarray(times, float)
+    if v == 0:  # a vehicle standing still: on the beam for good
+        return np.full(times.shape, float(case.load_start)), times >= 0
     on = (times >= 0) & (times <= case.load_exit_time * case.load.v / v)
     return case.load_start + case.load.direction * v * times, on
 

@@ -68,6 +68,47 @@ def green(case: Case, x_load, x) -> np.ndarray:
     return _evaluate(case, p, seg, dg, u, lref, x_load, x)
 
 
+# Load positions per call when a theory's solver gives only whole matrices (green_at_load).
+GREEN_BLOCK = 256
+
+
+def green_at_load(case: Case, x_load) -> np.ndarray:
+    """G(x, x): the static deflection under a unit force at each x, at the force itself (the
+    diagonal of :func:`green`, without the matrix: one basis evaluation per load)."""
+    x_load = np.atleast_1d(np.asarray(x_load, float))
+    if case.beam.theory == "timoshenko":
+        out = np.empty(x_load.size)
+        for lo in range(0, x_load.size, GREEN_BLOCK):
+            part = x_load[lo:lo + GREEN_BLOCK]
+            out[lo:lo + GREEN_BLOCK] = np.diagonal(theory_statics.green(case, part, part))
+        return out
+    ks = [s.k for s in case.foundation]
+    sup = (case.supports.left, case.supports.right)
+    ls = np.diff(np.asarray(case.edges))
+    lref = float(ls.min())
+    K, _, p = assembly.assemble(case.beam.EI, ks, ls, np.array([-min(ks)]), sup, lref)
+    keep = assembly.free_dofs(len(ks) + 1, sup)
+    seg = case.segments_at(x_load)
+    dg, Fg = _particular_ends(case, x_load, seg)
+    f = _nodal_forces(case, p, seg, dg, Fg, lref)
+    u = np.zeros_like(f)
+    if keep.size:
+        u[:, keep] = scipy.linalg.solve(K[0], f[:, keep].T, assume_a="sym").T
+    EI, edges = case.beam.EI, np.asarray(case.edges)
+    out = np.zeros(x_load.size)
+    for i, s in enumerate(case.foundation):
+        rows = np.flatnonzero(seg == i)
+        if rows.size == 0:
+            continue
+        l = edges[i + 1] - edges[i]
+        d = u[rows, 2 * i:2 * i + 4] * np.array([1.0, l / lref, 1.0, l / lref]) - dg[rows]
+        D, _ = segments.end_matrices(p[:, i])
+        coef = np.linalg.solve(D[0], d.T).T  # (B, 4)
+        vals = segments.basis(p[:, i], np.clip((x_load[rows] - edges[i]) / l, 0.0, 1.0))[0]  # (4, B)
+        out[rows] = np.einsum("bi,ib->b", coef, vals) + infinite_green(EI, s.k, 0.0)
+    return out
+
+
 def _particular_ends(case: Case, x_load, seg):
     """The infinite-beam Green's function's end DOFs (w, l w') and end forces on the segment
     holding each load: (B, 4) each."""

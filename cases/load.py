@@ -13,11 +13,11 @@ from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 
-from . import train, transition
+from . import train, transition, vehicle as vehicles
 from .model import GRADINGS, SUPPORTS, Beam, Case, CaseError, Damping, Load, Run, Segment, Supports
 
 _TOP_KEYS = {"name", "title", "beam", "foundation", "supports", "load", "damping", "runs", "numerics",
-             "tolerances", "report", "sweep", "spectrum", "transition"}
+             "tolerances", "report", "sweep", "spectrum", "transition", "vehicle", "irregularity"}
 TOLERANCES = {"displacement", "analytic", "frequency"}
 _REQUIRED = ("beam", "supports")  # and [[foundation]] or [transition]; [load] only where a load is needed
 ENTRIES = ("rest", "steady")
@@ -73,16 +73,21 @@ def from_dict(data: dict, default_name: str = "case") -> Case:
     runs = tuple(_run(r, i) for i, r in enumerate(_list(data.get("runs", []), "runs")))
     if runs and "load" not in data:
         raise CaseError("load: missing section (the [[runs]] need a load)")
+    vehicle = _vehicle(data["vehicle"]) if "vehicle" in data else None
+    if vehicle is not None and "load" not in data:
+        raise CaseError("load: missing section (a [vehicle] needs the [load]'s v and start)")
     case = Case(name=_string(data, "name", "", default=default_name),
                 title=_string(data, "title", "", default=""),
                 beam=_beam(data["beam"]), foundation=foundation,
                 supports=_supports(data["supports"]),
-                load=_load(data["load"]) if "load" in data else None,
+                load=_load(data["load"], vehicle) if "load" in data else None,
                 damping=_damping(data.get("damping", {})), runs=runs,
                 numerics=_numerics(data.get("numerics", {})),
                 tolerances=_tolerances(data.get("tolerances", {})),
-                extra=_extra(data) | ({"transition": design} if design else {}))
+                extra=_extra(data) | ({"transition": design} if design else {}),
+                irregularities=_irregularities(data.get("irregularity", []), vehicle))
     _check_positions(case)
+    _check_irregularities(case)
     if case.load is not None and case.load.entry == "steady":
         check_steady_entry(case, case.load.v)
     if "steady_entry" in case.extra:
@@ -174,7 +179,7 @@ def _supports(sp) -> Supports:
     return Supports(left=_support(sp, "left"), right=_support(sp, "right"))
 
 
-def _load(ld) -> Load:
+def _load(ld, vehicle=None) -> Load:
     _table(ld, "load")
     _keys(ld, {"P", "v", "start", "direction", "entry", "axles", "train"}, "load")
     direction = _string(ld, "direction", "load", default="right")
@@ -185,6 +190,15 @@ def _load(ld) -> Load:
     if entry not in ENTRIES:
         raise CaseError(f"load.entry: must be one of {', '.join(ENTRIES)}, got {entry!r}")
     given = [k for k in ("P", "axles", "train") if k in ld]
+    if vehicle is not None:
+        if given:
+            raise CaseError(f"load.{given[0]}: a [vehicle] replaces the force (its weight is the load), got "
+                            f"{given[0]} together with [vehicle]")
+        if entry == "steady":
+            raise CaseError("load.entry: a vehicle enters from rest (the track at rest, the vehicle in static "
+                            "equilibrium), got 'steady'")
+        return Load(P=vehicle.weight, v=_number(ld, "v", "load"), start=start,
+                    direction=1 if direction == "right" else -1, entry=entry, vehicle=vehicle)
     if len(given) != 1:
         raise CaseError(f"load: give exactly one of P (one force), axles or train, got "
                         f"{' and '.join(given) or 'none'}")
@@ -214,6 +228,68 @@ def _axles(items) -> tuple:
         axles.append(train.Axle(offset=_number(a, "offset", where, minimum=-math.inf),
                                 P=_number(a, "P", where, minimum=-math.inf)))
     return train.check(axles)
+
+
+VEHICLE_KEYS = {"kind", "m_wheel", "m_body", "k_suspension", "c_suspension", "k_contact", "g", "contact",
+                "duration"}
+IRREGULARITY_KEYS = {"cosine_dip": {"kind", "position", "length", "depth"},
+                     "step": {"kind", "position", "height", "length"},
+                     "table": {"kind", "x", "r"}}
+
+
+def _vehicle(vt) -> "vehicles.Vehicle":
+    """[vehicle] -> a moving mass or oscillator (cases.vehicle validates the values by name)."""
+    _table(vt, "vehicle")
+    _keys(vt, VEHICLE_KEYS, "vehicle")
+    kind = _string(vt, "kind", "vehicle", default="")
+    if kind not in vehicles.VEHICLE_KINDS:
+        raise CaseError(f"vehicle.kind: must be one of {', '.join(vehicles.VEHICLE_KINDS)}, got {kind!r}")
+    values = {key: _finite(vt[key], f"vehicle.{key}") for key in VEHICLE_KEYS - {"kind", "contact"} if key in vt}
+    if kind == "oscillator":
+        for key in ("m_body", "k_suspension"):
+            if key not in values:
+                raise CaseError(f"vehicle.{key}: missing (an oscillator needs m_body and k_suspension)")
+    if "m_wheel" not in values:
+        raise CaseError("vehicle.m_wheel: missing")
+    return vehicles.Vehicle(kind=kind, contact=_string(vt, "contact", "vehicle", default="bilateral"), **values)
+
+
+def _irregularities(items, vehicle) -> tuple:
+    """[[irregularity]] tables -> the rail profile's pieces (positions from the first change)."""
+    items = _list(items, "irregularity")
+    if items and vehicle is None:
+        raise CaseError("irregularity: only a [vehicle] follows the rail profile (a constant force does not), "
+                        f"got {len(items)} irregularities without one")
+    out = []
+    for i, entry in enumerate(items):
+        where = f"irregularity[{i}]"
+        _table(entry, where)
+        kind = _string(entry, "kind", where, default="")
+        if kind not in IRREGULARITY_KEYS:
+            raise CaseError(f"{where}.kind: must be one of {', '.join(vehicles.IRREGULARITY_KINDS)}, got {kind!r}")
+        _keys(entry, IRREGULARITY_KEYS[kind], where)
+        values = {"kind": kind}
+        for key in sorted(IRREGULARITY_KEYS[kind] - {"kind"}):
+            if key not in entry:
+                raise CaseError(f"{where}.{key}: missing")
+            if kind == "table":
+                values[key] = [_finite(v, f"{where}.{key}[{j}]") for j, v in
+                               enumerate(_list(entry[key], f"{where}.{key}"))]
+            else:
+                values[key] = _finite(entry[key], f"{where}.{key}")
+        out.append(vehicles.irregularity(values, where))
+    return tuple(out)
+
+
+def _check_irregularities(case: Case) -> None:
+    """Every irregularity lies on the beam."""
+    lo, hi = case.from_left(0.0), case.from_left(case.length)
+    tol = 1e-9 * case.length
+    for i, item in enumerate(case.irregularities):
+        a, b = item.extent
+        if a < lo - tol or b > hi + tol:
+            raise CaseError(f"irregularity[{i}]: spans [{a:g}, {b:g}] m, outside the beam [{lo:g}, {hi:g}] m "
+                            "(positions are relative to the first stiffness change)")
 
 
 def _tolerances(tol) -> dict:

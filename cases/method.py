@@ -38,7 +38,14 @@ To implement a method:
    marches them all at once, an independent check of the superposition). An ``unbounded``
    method (an infinite beam) feels the axles that have not yet reached the entry point.
 
-7. Envelopes (optional): declare ``envelopes = True`` and implement
+7. Vehicles (optional): declare ``vehicles = True`` if ``_solve`` carries a ``[vehicle]``
+   (``case.load.vehicle``, :mod:`cases.vehicle`) coupled to the beam, following the rail
+   profile ``case.irregularities``, and returns its :class:`~cases.vehicle.Trace` in
+   ``Solution.vehicle``: at :func:`cases.vehicle.trace_times` from the entry until the
+   vehicle leaves the beam, x from the left end (the base class converts it). ``P`` is then
+   the vehicle's weight, so the case's load-based defaults still apply.
+
+8. Envelopes (optional): declare ``envelopes = True`` and implement
    :meth:`Method._envelope` ``(case, v, options, t_first, t_last) -> EnvelopeSolution``,
    the largest downward and upward w at every point over the times [t_first, t_last]
    (s from the leading axle's entry), carrying the case's axles itself.
@@ -75,6 +82,7 @@ from . import resolution
 from .load import check_steady_entry
 from .model import Case, CaseError, Run
 from .result import EnvelopeResult, RunResult
+from .vehicle import SAMPLE
 
 DAMPING_KINDS = ("none", "viscous", "log_decrement", "rayleigh")
 OPTION_KINDS = ("int", "float", "bool", "choice")
@@ -164,6 +172,13 @@ class Option:
         return float(value)
 
 
+# The settings every vehicle-carrying method shares (one name per concept).
+VEHICLE_OPTIONS = (
+    Option("sample", "float", SAMPLE, "vehicle runs: the trace's sampling interval, s (the contact force is "
+           "interpolated linearly between samples)", positive=True),
+)
+
+
 @dataclass(frozen=True)
 class EnvelopeSolution:
     """What :meth:`Method._envelope` returns: per point, max w and max -w and the times (s from
@@ -190,6 +205,7 @@ class Solution:
     extra: dict = field(default_factory=dict)
     x_relative: bool = False  # x already measured from the first stiffness change
     error: np.ndarray | None = None  # the estimate's signed error field, like w (for superposition)
+    vehicle: object = None  # a vehicle run's cases.vehicle.Trace, x from the left end
 
 
 class Method:
@@ -212,6 +228,7 @@ class Method:
     envelopes: bool = False  # implements _envelope (passage envelopes)
     graded: bool = False  # represents segments whose k varies along them (k_end)
     theories: frozenset = frozenset({"euler-bernoulli"})  # the beam theories it solves ([beam] theory)
+    vehicles: bool = False  # carries a [vehicle] (a moving mass or oscillator) coupled to the beam
 
     # -- declarations turned into checks ----------------------------------------------
     def option(self, name: str) -> Option:
@@ -256,6 +273,9 @@ class Method:
             s = case.foundation[graded[0]]
             return (f"{self.name}: cannot represent a graded segment (foundation[{graded[0]}]: k {s.k:g} -> "
                     f"{s.k_end:g} N/m^2, {s.shape}); methods that can declare graded{hint}")
+        if case.load.vehicle is not None and not self.vehicles:
+            return (f"{self.name}: carries no vehicle (a constant force only); methods that do declare "
+                    f"vehicles{hint}")
         if case.beam.theory not in self.theories:
             return (f"{self.name}: cannot solve a {case.beam.theory} beam (theories: "
                     f"{', '.join(sorted(self.theories))}){hint}")
@@ -283,9 +303,10 @@ class Method:
         v = run.v
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise CaseError(f"v: must be finite, got {v!r}")
-        if v < 0 or (v == 0 and not self.static):
+        standing = v == 0 and case.load is not None and case.load.vehicle is not None and self.vehicles
+        if v < 0 or (v == 0 and not (self.static or standing)):
             raise CaseError(f"v: must be positive for {self.name} (v = 0, a static solution, only for "
-                            f"methods that declare it), got {v!r}")
+                            f"methods that declare it, or a vehicle standing still), got {v!r}")
         if v == 0 and case.load is not None and case.load.is_train:
             raise CaseError("v: a train needs a positive speed (its axles are placed by their delays), got 0")
         reason = self.applicable(case, v, opts)
@@ -310,10 +331,16 @@ class Method:
         for text in sol.warnings:
             warnings.warn(text, ResolutionWarning, stacklevel=2)
         x = np.asarray(sol.x, float)
+        trace = sol.vehicle
+        if case.load.vehicle is not None:
+            if trace is None:
+                raise RuntimeError(f"{self.name}: a vehicle run returned no trace (a bug)")
+            trace = replace(trace, x=case.from_left(np.asarray(trace.x, float)))
         return RunResult(method=self.name, v=float(v), x=x if sol.x_relative else case.from_left(x),
                          positions=np.asarray(run.positions, float), w=np.asarray(sol.w, float),
                          runtime_s=time.perf_counter() - t0, numerics=dict(sol.numerics),
-                         convergence=sol.convergence, warnings=tuple(sol.warnings), extra=dict(sol.extra))
+                         convergence=sol.convergence, warnings=tuple(sol.warnings), extra=dict(sol.extra),
+                         vehicle=trace)
 
     def _solve(self, case: Case, run: Run, options: dict, times: np.ndarray) -> Solution:
         raise NotImplementedError
@@ -332,6 +359,9 @@ class Method:
         reason = self.applicable(case, v, opts)
         if reason:
             raise NotApplicable(reason)
+        if case.load.vehicle is not None:
+            raise NotApplicable(f"{self.name}: a vehicle's passage is a run (its trace has the contact force; "
+                                "envelopes are of constant forces)")
         first, last = passage(case, window)
         t_first, t_last = (case.time_along(p, v) for p in (first, last))
         sol = self._envelope(case, v, opts, t_first, t_last)
@@ -357,7 +387,7 @@ class Method:
                 "damping": sorted(self.damping), "segments": list(self.segments), "static": self.static,
                 "entries": sorted(self.entries), "trains": "carried" if self.carries_axles else "superposed",
                 "envelopes": self.envelopes, "graded": self.graded,
-                "theories": sorted(self.theories),
+                "theories": sorted(self.theories), "vehicles": self.vehicles,
                 "options": [{"name": o.name, "kind": o.kind, "default": o.default, "accepts": o.describe(),
                              "doc": o.doc} for o in self.options]}
 

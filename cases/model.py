@@ -170,6 +170,7 @@ class Load:
     entry: str = "rest"  # "rest": the beam at rest at t = 0; "steady": in the steady state (cases.steady)
     axles: tuple = ()  # a train's axles (cases.train.Axle), offsets ascending from 0; () for one force P
     train: str = ""  # the bundled train's name, if any
+    vehicle: object = None  # a cases.vehicle.Vehicle instead of a constant force (P is then its weight)
 
     @property
     def is_train(self) -> bool:
@@ -220,6 +221,7 @@ class Case:
     title: str = ""
     tolerances: dict = field(default_factory=dict, compare=False, hash=False)
     extra: dict = field(default_factory=dict, compare=False, hash=False)
+    irregularities: tuple = ()  # the rail profile a vehicle follows (cases.vehicle), m from the first change
 
     # -- geometry -----------------------------------------------------------
     @property
@@ -393,5 +395,10 @@ def free_wave_frequency(case: "Case", v: float) -> float:
 
 
 def default_step_bound(case: "Case", v: float) -> float:
-    """STEP_PERIOD_FRACTION / omega_c: the accuracy bound every stepping method's dt obeys."""
-    return STEP_PERIOD_FRACTION / free_wave_frequency(case, v)
+    """STEP_PERIOD_FRACTION / omega_c: the accuracy bound every stepping method's dt obeys; with a
+    vehicle, omega_c is at least its contact's frequency (:func:`cases.vehicle.contact_frequency`)."""
+    omega = free_wave_frequency(case, v)
+    if case.load is not None and case.load.vehicle is not None:
+        from .vehicle import contact_frequency
+        omega = max(omega, contact_frequency(case))
+    return STEP_PERIOD_FRACTION / omega

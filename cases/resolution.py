@@ -40,7 +40,9 @@ def shortest_wavelength(case: Case, v: float) -> float:
 
 
 def time_step(case: Case, v: float, dt: float, method: str) -> tuple[str, ...]:
-    out = []
+    out = list(wheel_step(case, dt, method))
+    if v == 0:  # a vehicle standing still: only its own ringing needs resolving
+        return tuple(out)
     lam = shortest_wavelength(case, v)
     if v * dt > STEP_TRAVEL_FRACTION * lam:
         out.append(f"{method}: dt = {dt:g} s moves the load {v * dt:.3g} m a step, more than "
@@ -51,6 +53,24 @@ def time_step(case: Case, v: float, dt: float, method: str) -> tuple[str, ...]:
         out.append(f"{method}: dt = {dt:g} s is comparable to the passage ({passage:.3g} s, "
                    f"{passage / dt:.3g} steps; at least {PASSAGE_STEPS} needed)")
     return tuple(out)
+
+
+# Steps per period of the contact's frequency below which a vehicle run warns (the default takes
+# 1 / STEP_PERIOD_FRACTION / 2 pi, about 33).
+WHEEL_STEPS_PER_PERIOD = 8
+
+
+def wheel_step(case: Case, dt: float, method: str) -> tuple[str, ...]:
+    """A vehicle's ringing (cases.vehicle.contact_frequency) needs several steps per period."""
+    if case.load is None or case.load.vehicle is None:
+        return ()
+    from .vehicle import contact_frequency
+    omega = contact_frequency(case)
+    if omega * dt * WHEEL_STEPS_PER_PERIOD > 2 * math.pi:
+        return (f"{method}: dt = {dt:g} s takes {2 * math.pi / (omega * dt):.3g} steps per period of the contact's "
+                f"{omega / (2 * math.pi):.4g} Hz (at least {WHEEL_STEPS_PER_PERIOD} needed): the contact force "
+                "cannot be resolved",)
+    return ()
 
 
 def element_size(case: Case, v: float, h: float, method: str) -> tuple[str, ...]:

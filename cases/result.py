@@ -33,6 +33,7 @@ class RunResult:
     convergence: float | None = None
     extra: dict = field(default_factory=dict)
     warnings: tuple[str, ...] = ()
+    vehicle: object = None  # a vehicle run's cases.vehicle.Trace (x from the first change), else None
 
     @property
     def snapshots(self) -> list[dict]:
@@ -49,6 +50,7 @@ class RunResult:
             "numerics": plain(self.numerics),
             "convergence": self.convergence,
             "warnings": list(self.warnings),
+            **({"vehicle": self.vehicle.to_json()} if self.vehicle is not None else {}),
         }
 
 

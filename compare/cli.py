@@ -15,7 +15,7 @@ from cases import CaseError, ResolutionWarning, bundled_names, critical_velocity
 from cases.method import train_length
 from cases.dispersion import available_theories, critical_velocities
 
-from . import methods
+from . import methods, vehicles
 from .interrupt import Interrupted, interruptible
 from .io import write_json
 
@@ -278,6 +278,10 @@ def _run(args) -> int:
             peak_down, peak_up = float(row.max()), float(-row.min())
             print(f"{args.method}: v = {r.v:g} m/s, load at {p:g} m: max down {peak_down * 1e3:.3f} mm, "
                   f"max up {peak_up * 1e3:.3f} mm")
+        if r.vehicle is not None:
+            ends = (case.from_left(0.0), case.from_left(case.length))
+            print(f"{args.method}: v = {r.v:g} m/s, vehicle: "
+                  f"{vehicles.describe(vehicles.summary(r.vehicle, case.load.P, ends))}")
     print(f"{args.method}: {sum(len(r.positions) for r in results)} snapshots in {runtime:.2f} s "
           f"({', '.join(f'{k}={v}' for k, v in first.numerics.items())})")
     envelope = None

@@ -21,13 +21,15 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
 from cases import Case, CaseError, EnvelopeSolution, Method, Option, Solution, default_step_bound, load_wavenumber, resolution
-from cases.method import unit_case
+from cases.method import VEHICLE_OPTIONS, unit_case
 from cases.model import THEORIES
 from cases.steady import entry_field
+from cases.vehicle import Trace, passage_time
 
-from . import assembly, mesh as meshing, splines
+from . import assembly, mesh as meshing, splines, vehicle
 from .loads import LOAD_KINDS, Delayed, LoadSet, MovingLoad
 from .newmark import ALPHA_RANGE, hht_parameters, integrate
+from .observers import Snapshots
 
 METHOD = "fem"
 ELEMENTS = ("hermite", "spline")
@@ -48,9 +50,10 @@ MESH_SAFETY = 2.0
 OPTIONS = (
     Option("element", "choice", "hermite", "discretisation: Hermite cubics or C2 cubic B-splines",
            choices=ELEMENTS),
-    Option("element_size", "float", None, "element size h, m (default: min(0.25, wavelength / 20))",
-           positive=True),
-    Option("dt", "float", None, "time step, s (default: min(h / (4 v), 0.03 / omega_c))", positive=True),
+    Option("element_size", "float", None, "element size h, m (default: min(0.25, wavelength / 20); 0.125 "
+           "under a vehicle)", positive=True),
+    Option("dt", "float", None, "time step, s (default: min(h / (4 v), 0.03 / omega_c), omega_c at least a "
+           "vehicle's contact frequency)", positive=True),
     Option("dt_factor", "float", None, "time step as a multiple of h / v (instead of dt)", positive=True),
     Option("mass", "choice", "consistent", "mass matrix", choices=assembly.MASS),
     Option("foundation", "choice", "consistent", "foundation springs", choices=assembly.FOUNDATION),
@@ -71,11 +74,18 @@ def _case_speed(case: Case) -> float:
     return max([case.load.v] + [r.v for r in case.runs])
 
 
+# A vehicle's contact point crossing the elements excites its contact's ringing; measured on
+# case study 2's tracks shortened to 30 m + 30 m with its vehicle at 83.3 m/s (dt = 5e-6 s): the
+# contact force 16.5 % of its range off the global modes at h = 0.25 m, 1.5 % at 0.125 m.
+VEHICLE_ELEMENT_SIZE = 0.125
+
+
 def default_element_size(case: Case) -> float:
     """20 elements per shortest relevant wavelength at the case's highest speed, at most 0.25 m
-    (one mesh for every run of a case, so their snapshots share x)."""
+    (0.125 m under a vehicle); one mesh for every run of a case, so their snapshots share x."""
     wavelength = 2 * np.pi / load_wavenumber(case, _case_speed(case))
-    return float(min(MAX_ELEMENT_SIZE, wavelength / ELEMENTS_PER_WAVELENGTH))
+    largest = VEHICLE_ELEMENT_SIZE if case.load is not None and case.load.vehicle is not None else MAX_ELEMENT_SIZE
+    return float(min(largest, wavelength / ELEMENTS_PER_WAVELENGTH))
 
 
 def default_time_step(case: Case, v: float, h: float) -> float:
@@ -84,7 +94,8 @@ def default_time_step(case: Case, v: float, h: float) -> float:
     Newmark's period error, not the mesh, dominates (measured on case studies 1 and 2
     against global modes: dt = h/(4v) leaves up to 6 % of the peak, this default 0.2-0.4 %).
     """
-    return float(min(STEP_ELEMENT_FRACTION * h / v, default_step_bound(case, v)))
+    travel = STEP_ELEMENT_FRACTION * h / v if v > 0 else np.inf  # v = 0: a vehicle standing still
+    return float(min(travel, default_step_bound(case, v)))
 
 
 def system(case: Case, h: float, element: str = "hermite", mass: str = "consistent",
@@ -125,7 +136,7 @@ def setup(case: Case, v: float, options: dict | None = None) -> Setup:
     """Validated options -> the discretisation and time step of one run at speed v."""
     opts = FiniteElements().check_options(options)
     h = opts["element_size"] or default_element_size(case)
-    if opts["dt_factor"] is not None:
+    if opts["dt_factor"] is not None and v > 0:
         dt = opts["dt"] or opts["dt_factor"] * h / v
     else:
         dt = opts["dt"] or default_time_step(case, v, h)
@@ -157,17 +168,32 @@ def initial_state(s: Setup, case: Case, v: float):
 
 def _snapshots(s: Setup, case: Case, v: float, dt: float, times: np.ndarray):
     """w and w' at the nodes (mesh.x) at each time, and the number of steps."""
+    return _march(s, case, v, dt, times)[:3]
+
+
+def _march(s: Setup, case: Case, v: float, dt: float, times: np.ndarray):
+    """w and w' at the nodes (mesh.x) at each time, the number of steps and, for a vehicle, its
+    step-end history (:mod:`fem.vehicle`; else None)."""
     sysm = s.system
-    hist = integrate(sysm, s.moving_load(case, v), dt, float(times.max()) if times.size else 0.0, times,
-                     beta=s.beta, gamma=s.gamma, alpha=s.options["alpha"], initial=initial_state(s, case, v))
+    history = None
+    if case.load.vehicle is not None:
+        snaps = Snapshots(times, sysm.K.shape[0])
+        history = vehicle.march(sysm, sysm.element, s.mesh, case, v, dt, passage_time(case, v), [snaps],
+                                s.beta, s.gamma, s.options["alpha"])
+        hist = snaps
+        steps = history.steps
+    else:
+        hist = integrate(sysm, s.moving_load(case, v), dt, float(times.max()) if times.size else 0.0, times,
+                         beta=s.beta, gamma=s.gamma, alpha=s.options["alpha"], initial=initial_state(s, case, v))
+        steps = hist.steps
     order = np.argsort(times, kind="stable")
     if sysm.observe is not None:
         u = np.zeros((times.size, sysm.free.size))
         u[order] = hist.u
-        return (sysm.observe @ u.T).T, (sysm.observe_slope @ u.T).T, hist.steps
+        return (sysm.observe @ u.T).T, (sysm.observe_slope @ u.T).T, steps, history
     full = np.zeros((times.size, s.mesh.n_dofs))
     full[np.ix_(order, sysm.free)] = hist.u
-    return full[:, 0::2], sysm.element.nodal_slopes(s.mesh.h, full), hist.steps
+    return full[:, 0::2], sysm.element.nodal_slopes(s.mesh.h, full), steps, history
 
 
 def _on_nodes(s: Setup, x, w, slopes) -> np.ndarray:
@@ -213,9 +239,14 @@ class FiniteElements(Method):
     envelopes = True
     graded = True  # a varying k integrated in each element (fem.elements.varying_mass)
     theories = frozenset(THEORIES)  # Hermite (Euler-Bernoulli, Rayleigh) or Timoshenko (fem.beam_element)
-    options = OPTIONS
+    vehicles = True  # its coordinates in the Newmark march, the contact force solved per step (fem.vehicle)
+    options = OPTIONS + VEHICLE_OPTIONS
 
     def _applicability(self, case, v, options=None):
+        if case.load.vehicle is not None:
+            if (options or {}).get("element") == "spline":
+                return (f"{METHOD}: a vehicle's contact point moves on the Hermite shape functions; the spline "
+                        "element carries constant forces only (use element = hermite)")
         if case.beam.theory != "euler-bernoulli" and (options or {}).get("element") == "spline":
             return (f"{METHOD}: the spline element is Euler-Bernoulli only; a {case.beam.theory} beam takes "
                     "element = hermite (its theory's two-node element)")
@@ -226,11 +257,14 @@ class FiniteElements(Method):
 
     def _solve(self, case, run, options, times):
         s = setup(case, run.v, options)
-        w, slopes, steps = _snapshots(s, case, run.v, s.dt, times)
+        w, slopes, steps, history = _march(s, case, run.v, s.dt, times)
         change = _own_estimate(s, case, run.v, times, w) if s.options["estimate"] else None
         warned = resolution.element_size(case, run.v, float(s.mesh.h.max()), METHOD) + \
             resolution.time_step(case, run.v, s.dt, METHOD)
-        return Solution(x=s.mesh.x, w=w, convergence=change, warnings=warned, extra={"slopes": slopes},
+        trace = None if history is None else Trace.from_steps(
+            case, run.v, history.t, history.force, history.wheel, history.body, history.body_acceleration,
+            options["sample"])
+        return Solution(x=s.mesh.x, w=w, convergence=change, warnings=warned, extra={"slopes": slopes}, vehicle=trace,
                         numerics={"element_size": float(s.mesh.h.max()), "dt": s.dt, "steps": steps,
                                   "dofs": int(s.system.free.size), "mass": s.options["mass"],
                                   "foundation": s.options["foundation"], "load": s.options["load"],
