@@ -335,7 +335,9 @@ def run(modes: modal.ModeSet, case: Case, v: float, x, times, steps: int, sample
     """The snapshots (len(times), len(x)), the trace, the own error estimate (a fraction of the
     peak |w|) and the numerics of one vehicle run; with ``richardson`` both extrapolated from
     ``steps`` and ``steps / 2``: X + (X - X_2dt) / (2^p - 1), p the held force's order (2 for
-    the mean of a spring contact, 1 for the end value of a rigid one)."""
+    the mean of a spring contact, 1 for the end value of a rigid one). A unilateral contact
+    that is lost in either march is not extrapolated (the expansion in dt does not hold across
+    a loss or a landing): the fine march stands, its estimate the whole difference."""
     counts = [modes.count, max(1, modes.count // 2), max(1, modes.count // 4)]
     fine = march(modes, case, v, steps, times)
     w_levels = snapshots(modes, case, v, x, times, fine, counts)
@@ -355,11 +357,13 @@ def run(modes: modal.ModeSet, case: Case, v: float, x, times, steps: int, sample
     time_part = float(np.abs(w - w_coarse).max() * gain / peak) if peak > 0 else 0.0
     extrapolated = {name: getattr(path, name) + gain * (getattr(path, name) - getattr(path_coarse, name))
                     for name in Trace.FIELDS}
-    if case.load.vehicle.unilateral:  # no tension, also where the two marches lose contact a step apart
-        extrapolated["contact_force"] = np.maximum(extrapolated["contact_force"], 0.0)
+    lost = case.load.vehicle.unilateral and bool(path.contact_lost or path_coarse.contact_lost)
+    numerics["richardson"] = not lost
     force_range = np.ptp(path.contact_force)
     numerics["force_change"] = float(np.abs(path.contact_force - path_coarse.contact_force).max() * gain /
                                      force_range) if force_range > 0 else 0.0
+    if lost:  # the expansion in dt does not hold across the contact's losses and landings
+        return w, path, truncation + time_part * (2.0**order - 1.0), numerics
     return (w + gain * (w - w_coarse), Trace(path.t, path.x, **extrapolated), truncation + time_part, numerics)
 
 

@@ -94,7 +94,6 @@ class ContactColumns:
         self.chol, self.to_free, self.n = chol, to_free, n_free
         self.element = -1
         self.columns = np.zeros((n_free, 4))
-        self.block = np.zeros((4, 4))  # N-space: rows of the columns at the element's own DOFs
 
     def of(self, element: int):
         if element != self.element:
@@ -105,14 +104,8 @@ class ContactColumns:
             cols, _ = lapack.dpbtrs(self.chol, rhs, lower=0)
             cols[:, ~free] = 0.0
             self.columns = cols
-            self.block = np.where(free[:, None], cols[np.clip(dofs, 0, None)], 0.0)
             self.element = element
-        return self.columns, self.block
-
-
-def local(values: np.ndarray, dofs: np.ndarray) -> np.ndarray:
-    """A free-DOF vector's entries at an element's four DOFs (0 where constrained)."""
-    return np.where(dofs >= 0, values[np.clip(dofs, 0, None)], 0.0)
+        return self.columns
 
 
 class Newmark:
@@ -173,10 +166,13 @@ class VehicleMarch:
         case = self.case
         x = np.clip(case.load_start + self.velocity_x * grid, 0.0, self.mesh.x[-1])
         e, s = self.mesh.locate(x)
-        shapes = [self.element.shape_functions(s, self.mesh.h[e], d) for d in range(3)]
+        dofs = self.to_free[2 * e[:, None] + np.arange(4)[None, :]]  # (T, 4), -1 where constrained
+        free = dofs >= 0
+        # zero at the constrained DOFs, so N @ u[index] reads the free DOFs only
+        shapes = [np.where(free, self.element.shape_functions(s, self.mesh.h[e], d), 0.0) for d in range(3)]
         profile = Profile(case.irregularities)
         ridge = [profile(case.from_left(x), d) for d in range(3)]
-        return x, e, shapes, ridge
+        return x, e, np.where(free, dofs, 0), shapes, ridge
 
     def load_vector(self, element: int, N: np.ndarray) -> np.ndarray:
         """N on the free DOFs (a full vector; constrained entries dropped)."""
@@ -200,16 +196,21 @@ class VehicleMarch:
 
     # -- one step ---------------------------------------------------------------------
     def beam_predictor(self, state, e: int, N_old, e_old: int, N: np.ndarray, increment_old: float):
-        """du*, the column y = K_eff^-1 N at the free DOFs and at the element's DOFs."""
+        """du* and the column y = K_eff^-1 N on the free DOFs."""
         u, vel, acc = state
-        a = self.alpha
-        rhs = self.newmark.history(self.M, self.C, self.K, u, vel, acc, a)
-        if a:
-            rhs = rhs - a * (self.W + increment_old) * self.load_vector(e_old, N_old)
-        cols, block = self.columns.of(int(e))
-        du, _ = lapack.dpbtrs(self.chol, rhs, lower=0)
+        a, co = self.alpha, self.co
+        cols = self.columns.of(int(e))
         y = cols @ N
-        return du + (1 + a) * self.W * y, y, block @ N
+        if a == 0.0:  # solve for u_(n+1) itself (fem.newmark's shortcut): one product fewer
+            rhs = self.M @ (co.a0 * u + co.a2 * vel + co.a3 * acc)
+            if self.C is not None:
+                rhs += self.C @ (co.a1 * u + co.a4 * vel + co.a5 * acc)
+            u_star, _ = lapack.dpbtrs(self.chol, rhs, lower=0)
+            return u_star - u + self.W * y, y
+        rhs = self.newmark.history(self.M, self.C, self.K, u, vel, acc, a)
+        rhs -= a * (self.W + increment_old) * self.load_vector(e_old, N_old)
+        du, _ = lapack.dpbtrs(self.chol, rhs, lower=0)
+        return du + (1 + a) * self.W * y, y
 
     def spring(self, w_c: Affine, ridge: float, own, increment_old: float):
         """dF of a contact spring, and the vehicle's coordinates at the step's end."""
@@ -263,7 +264,7 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
     run = VehicleMarch(sysm, element, mesh, case, v, dt, beta, gamma, alpha)
     vehicle, W, a, co, newmark = run.vehicle, run.W, alpha, run.co, run.newmark
     grid = dt * np.arange(steps + 1)
-    x, e_all, shape, ridge = run.path(grid)
+    x, e_all, index, shape, ridge = run.path(grid)
     acc, increment = run.start(int(e_all[0]), shape[0][0])
     u, vel = np.zeros(run.n), np.zeros(run.n)
     own_n = run.Mv.shape[0]
@@ -274,21 +275,18 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
     for obs in observers:
         if hasattr(obs, "start"):
             obs.start(u, vel)
-    dofs_of = run.to_free
     for k in range(steps):
-        e = int(e_all[k + 1])
         N = shape[0][k + 1]
-        du_star, y, y_local = run.beam_predictor((u, vel, acc), e, shape[0][k], int(e_all[k]), N, increment)
-        dofs = dofs_of[2 * e + np.arange(4)]
-        du_loc, u_loc = local(du_star, dofs), local(u, dofs)
-        v_loc, a_loc = local(vel, dofs), local(acc, dofs)
-        gain = (1 + a) * y_local  # d(du)/d(dF) at the element's DOFs
-        a_star = co.a0 * du_loc - co.a2 * v_loc - co.a3 * a_loc
-        v_star = v_loc + dt * ((1 - gamma) * a_loc + gamma * a_star)
+        du_star, y = run.beam_predictor((u, vel, acc), int(e_all[k + 1]), shape[0][k], int(e_all[k]), N, increment)
+        at = index[k + 1]
+        du_loc, u_loc, v_loc, a_loc = du_star[at], u[at], vel[at], acc[at]
+        gain = (1 + a) * y[at]  # d(du)/d(dF) at the element's DOFs
         w_c = Affine(N @ (u_loc + du_loc), N @ gain)
         if not vehicle.rigid:
             increment_new, wheel, y_new = run.spring(w_c, ridge[0][k + 1], own, increment)
         else:
+            a_star = co.a0 * du_loc - co.a2 * v_loc - co.a3 * a_loc
+            v_star = v_loc + dt * ((1 - gamma) * a_loc + gamma * a_star)
             N1, N2 = shape[1][k + 1], shape[2][k + 1]
             beam = {"w": w_c, "slope": Affine(N1 @ (u_loc + du_loc), N1 @ gain),
                     "curvature": Affine(N2 @ (u_loc + du_loc), N2 @ gain),
@@ -298,7 +296,7 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
             increment_new, wheel, y_new, suspension, pull = run.rigid(
                 beam, (ridge[0][k + 1], ridge[1][k + 1], ridge[2][k + 1]), own, (increment, suspension, pull))
         increment = increment_new
-        u_new = u + du_star + (1 + a) * increment * y
+        u_new = u + du_star + ((1 + a) * increment) * y
         a_new = newmark.acceleration(u_new, u, vel, acc)
         v_new = vel + dt * ((1 - gamma) * acc + gamma * a_new)
         if own_n:

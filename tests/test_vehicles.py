@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
@@ -12,6 +14,7 @@ from cases import CaseError, NotApplicable, Run
 from compare import methods
 from compare.metrics import resample
 from helpers import case_dict
+from strategies import examples
 
 VEHICLE_METHODS = ("global-modes", "fem")
 OSCILLATOR = {"kind": "oscillator", "m_wheel": 1800.0, "m_body": 15203.0, "k_suspension": 6.0e5,
@@ -222,3 +225,135 @@ def test_on_a_rigid_track_a_dip_excites_the_vehicle_as_a_base_motion(method, con
     span = np.ptp(force)
     assert np.abs(r.vehicle.contact_force - force)[away].max() < 1e-2 * span
     assert np.abs(r.vehicle.body_displacement - zb)[away].max() < 1e-2 * np.ptp(zb)
+
+
+# -- unilateral contact ---------------------------------------------------------------------
+UNILATERAL_TRACK = ((10.0, 20e6), (10.0, 40e6))
+
+
+def wheel_over_a_dip(depth, length, v, m_wheel, k_contact, contact):
+    dip = {"kind": "cosine_dip", "position": 0.0, "length": length, "depth": depth}
+    wheel = {"kind": "mass", "m_wheel": m_wheel, "k_contact": k_contact, "contact": contact}
+    return vehicle_case(segments=UNILATERAL_TRACK, vehicle=wheel, v=v, irregularities=[dip])
+
+
+@pytest.mark.parametrize("method", VEHICLE_METHODS)
+@settings(max_examples=examples(3), deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(depth=st.floats(0.5e-3, 3e-3), length=st.floats(0.3, 2.0), v=st.floats(20.0, 80.0),
+       m_wheel=st.floats(200.0, 2000.0), k_contact=st.floats(5e8, 2e9))
+def test_a_unilateral_wheel_flies_freely_where_it_loses_contact_and_else_is_the_bilateral_one(
+        method, depth, length, v, m_wheel, k_contact):
+    """Where the bilateral contact never pulls, the unilateral run is the same run, bit for bit.
+    Where it loses contact, each reported interval has F = 0 and the wheel in free flight: its
+    increment from static equilibrium accelerates at g (second differences of the trace)."""
+    options = FAST[method] | {"dt": 1e-5}
+    run = Run(v, (0.0,))
+    both = {contact: methods.run(wheel_over_a_dip(depth, length, v, m_wheel, k_contact, contact), method, run,
+                                 options) for contact in ("bilateral", "unilateral")}
+    bilateral, unilateral = both["bilateral"].vehicle, both["unilateral"].vehicle
+    away = np.abs(bilateral.x) < 9.0  # the pinned ends pull a bilateral wheel back onto w = 0
+    if bilateral.contact_force[away].min() > 0 and bilateral.contact_force.min() > 0:
+        assert unilateral.contact_lost == []
+        assert np.array_equal(unilateral.contact_force, bilateral.contact_force)
+        assert np.array_equal(both["unilateral"].w, both["bilateral"].w)
+        return
+    intervals = unilateral.contact_lost
+    assert intervals, "the bilateral contact pulled, the unilateral one never let go"
+    g = 9.81
+    for start, end in intervals:
+        inside = (unilateral.t > start) & (unilateral.t < end)
+        assert np.all(unilateral.contact_force[inside] == 0.0)
+        z = unilateral.wheel_displacement[inside][2:-2]
+        if z.size < 5:
+            continue
+        dt = unilateral.t[1] - unilateral.t[0]
+        acceleration = np.diff(z, 2) / dt**2
+        assert np.abs(acceleration - g).max() < 0.02 * g
+
+
+def test_a_deep_short_dip_at_speed_throws_the_wheel_off_the_rail():
+    """A 2 mm dip 0.5 m long at 40 m/s asks the wheel for depth (2 pi / length)^2 v^2 / 2 = 250 m/s^2
+    downward, 25 g: a unilateral contact must let go (and the bilateral one pulls)."""
+    case = wheel_over_a_dip(2e-3, 0.5, 40.0, 1000.0, 1e9, "unilateral")
+    r = methods.run(case, "global-modes", Run(40.0, (0.0,)), {"dt": 1e-5})
+    assert r.vehicle.contact_lost
+    first = r.vehicle.contact_lost[0]
+    assert -0.3 < -10.0 + 40.0 * first[0] < 0.0  # it lets go in the dip's first half (x from the first change)
+
+
+# -- instability on an infinite damped beam ------------------------------------------------------
+def test_the_moving_point_stiffness_is_the_fourier_integral():
+    """chi(Omega, v) by residues against the quadrature of (1 / 2 pi) int d kappa / D(kappa)."""
+    from scipy.integrate import quad
+    from cases.receptance import stiffness
+    beam = cases.Beam(210e9, 6110e-8, 119.87)
+    k, c = 20e6, 2e4
+    for v, omega in ((0.0, 300.0), (300.0, 500.0), (700.0, 200.0), (700.0, 150.0 - 20.0j)):
+        def D(x):
+            return beam.EI * x**4 - beam.mu * (omega - x * v) ** 2 + 1j * c * (omega - x * v) + k
+        edge = 300.0
+        parts = [quad(lambda x, f=f: f(1.0 / D(x)), -edge, edge, limit=10000, points=[0.0], epsabs=0.0,
+                      epsrel=1e-12)[0] for f in (np.real, np.imag)]
+        tail = 2 * (1.0 / (3 * beam.EI * edge**3))  # int_edge^inf d kappa / (EI kappa^4), both sides
+        W0 = (parts[0] + tail + 1j * parts[1]) / (2 * np.pi)
+        assert stiffness(beam, k, c, v, omega)[0] == pytest.approx(1.0 / W0, rel=1e-5)
+
+
+def test_below_the_critical_velocity_no_wheel_mass_is_unstable():
+    """Metrikine & Dieterman (1997): the mass's vibration can grow only above the least phase
+    velocity of the beam's waves; below it no root reaches the real axis for any wheel mass."""
+    from analytic import vehicle_stability
+    beam = cases.Beam(210e9, 6110e-8, 119.87)
+    k = 20e6
+    v_cr = cases.critical_velocity(beam, k)
+    wheel = cases.vehicle.Vehicle(kind="mass", m_wheel=1.0)
+    for fraction in (0.3, 0.7, 0.95, 0.999):
+        for c in (1e3, 5e4):
+            assert vehicle_stability.crossings(beam, k, c, fraction * v_cr, wheel) == []
+    assert vehicle_stability.critical_mass(beam, k, 5e4, 1.6 * v_cr, wheel) is not None
+
+
+def test_instability_survives_an_overcritical_foundation_viscosity():
+    """Metrikine & Dieterman (1997): the instability occurs even for overcritical viscosities of
+    the foundation (c > 2 sqrt(k mu), where no resonance amplifies the steady state)."""
+    from analytic import vehicle_stability
+    beam = cases.Beam(210e9, 6110e-8, 119.87)
+    k = 20e6
+    c = 2.0 * 2.0 * math.sqrt(k * beam.mu)
+    v = 3.0 * cases.critical_velocity(beam, k)
+    boundary = vehicle_stability.critical_mass(beam, k, c, v, cases.vehicle.Vehicle(kind="mass", m_wheel=1.0))
+    assert boundary is not None and boundary.m_wheel < 1000.0
+
+
+def test_inside_the_unstable_zone_the_fe_run_grows_at_the_characteristic_roots_rate():
+    """A 2 t wheel at 1.6 v_cr on 300 m of damped track (c = 5e4 N s/m^2, where the boundary is
+    818 kg): the wheel's vibration in the FE run, fitted z0 + A exp(sigma t) cos(Omega t + phase),
+    grows at -Im Omega* and rings at Re Omega*, Omega* the root of the characteristic equation,
+    within 5 %."""
+    from scipy.optimize import curve_fit
+    from analytic import vehicle_stability
+    k, c, m_w, length = 20e6, 5e4, 2000.0, 300.0
+    case = vehicle_case(segments=((length / 2, k), (length / 2, k)), vehicle={"kind": "mass", "m_wheel": m_w},
+                        damping={"c": c})
+    v = 1.6 * cases.critical_velocity(case.beam, k)
+    root = vehicle_stability.growth(case.beam, k, c, v, case.load.vehicle)
+    assert root is not None and root.imag < 0
+    r = methods.run(case, "fem", Run(v, (0.0,)), FAST["fem"])
+    t, z, x = r.vehicle.t, r.vehicle.wheel_displacement, r.vehicle.x
+    window = (x > -0.2 * length) & (x < 0.4 * length)  # past the entry's transient, before the far end
+    tt, zz = t[window], z[window]
+
+    def model(t, z0, amplitude, sigma, omega, phase):
+        return z0 + amplitude * np.exp(sigma * (t - tt[0])) * np.cos(omega * t + phase)
+    fits = []
+    for phase in np.linspace(0.0, 2 * np.pi, 8, endpoint=False):
+        try:
+            p, _ = curve_fit(model, tt, zz, p0=[zz.mean(), 0.5 * np.ptp(zz[:50]), -root.imag, root.real, phase],
+                             maxfev=20000)
+        except RuntimeError:
+            continue
+        fits.append((np.abs(model(tt, *p) - zz).max(), p))
+    residual, p = min(fits, key=lambda f: f[0])
+    assert residual < 1e-2 * np.ptp(zz)
+    assert p[2] == pytest.approx(-root.imag, rel=0.05)
+    assert p[3] == pytest.approx(root.real, rel=0.05)
