@@ -318,9 +318,10 @@ def snapshots(modes: modal.ModeSet, case: Case, v: float, x, times, result: Marc
 # The default step: HELD_STEP_FRACTION / omega, omega the contact's frequency
 # (cases.vehicle.contact_frequency), and at most the free wave's bound. The modes are propagated
 # exactly, so only the held force's history needs resolving: on case study 2's tracks shortened to
-# 30 m + 30 m with its vehicle, 0.08 (dt = 2.7e-5 s) leaves 2.2e-3 / 1.1e-3 of the force's range at
-# 83.3 / 200 m/s against dt = 7e-6 s with 300 modes, twice that step 1.8e-2 / 2.8e-3.
-HELD_STEP_FRACTION = 0.08
+# 30 m + 30 m with its vehicle, 0.08 (dt = 2.7e-5 s) left 2.2e-3 / 1.1e-3 of the force's range at
+# 83.3 / 200 m/s against dt = 7e-6 s with 300 modes, twice that step 1.8e-2 / 2.8e-3; on a drawn
+# 500 kg wheel over 1e7 / 1.3e7 N/m^2 at 60 m/s, 0.08 left 5.0e-3 and dt = 1e-5 s (0.02) 2.2e-3.
+HELD_STEP_FRACTION = 0.05
 
 
 def default_steps(case: Case, v: float) -> int:

@@ -24,7 +24,7 @@ from cases import Case, CaseError, EnvelopeSolution, Method, Option, Solution, d
 from cases.method import VEHICLE_OPTIONS, unit_case
 from cases.model import THEORIES
 from cases.steady import entry_field
-from cases.vehicle import Trace, passage_time
+from cases.vehicle import Trace, contact_frequency, passage_time
 
 from . import assembly, mesh as meshing, splines, vehicle
 from .loads import LOAD_KINDS, Delayed, LoadSet, MovingLoad
@@ -52,8 +52,8 @@ OPTIONS = (
            choices=ELEMENTS),
     Option("element_size", "float", None, "element size h, m (default: min(0.25, wavelength / 20); 0.125 "
            "under a vehicle)", positive=True),
-    Option("dt", "float", None, "time step, s (default: min(h / (4 v), 0.03 / omega_c), omega_c at least a "
-           "vehicle's contact frequency)", positive=True),
+    Option("dt", "float", None, "time step, s (default: min(h / (4 v), 0.03 / omega_c), and under a vehicle "
+           "at most 0.01 / its contact frequency)", positive=True),
     Option("dt_factor", "float", None, "time step as a multiple of h / v (instead of dt)", positive=True),
     Option("mass", "choice", "consistent", "mass matrix", choices=assembly.MASS),
     Option("foundation", "choice", "consistent", "foundation springs", choices=assembly.FOUNDATION),
@@ -88,6 +88,14 @@ def default_element_size(case: Case) -> float:
     return float(min(largest, wavelength / ELEMENTS_PER_WAVELENGTH))
 
 
+# Under a vehicle the step also resolves the contact's ringing: dt <= CONTACT_STEP_FRACTION /
+# omega, omega the contact's frequency (cases.vehicle.contact_frequency). Newmark's period error
+# accumulates over the passage on an undamped track: on case study 2 with its vehicle, h = 0.125 m,
+# the contact force 6.2e-2 / 1.2e-2 of its range off the global modes at 200 / 500 m/s with
+# dt = 1.0e-5 s (0.03 / omega), 6.8e-3 / 3.3e-3 with 3.5e-6 / 2e-6 s.
+CONTACT_STEP_FRACTION = 0.01
+
+
 def default_time_step(case: Case, v: float, h: float) -> float:
     """dt = 0.03 / omega_c, omega_c the free-wave frequency at that wavenumber, and at most h / (4 v).
 
@@ -95,7 +103,8 @@ def default_time_step(case: Case, v: float, h: float) -> float:
     against global modes: dt = h/(4v) leaves up to 6 % of the peak, this default 0.2-0.4 %).
     """
     travel = STEP_ELEMENT_FRACTION * h / v if v > 0 else np.inf  # v = 0: a vehicle standing still
-    return float(min(travel, default_step_bound(case, v)))
+    contact = CONTACT_STEP_FRACTION / contact_frequency(case) if case.load.vehicle is not None else np.inf
+    return float(min(travel, default_step_bound(case, v), contact))
 
 
 def system(case: Case, h: float, element: str = "hermite", mass: str = "consistent",

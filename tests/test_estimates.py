@@ -13,8 +13,11 @@ from compare.metrics import resample
 
 # every shipped run; of a graded case or a Rayleigh or Timoshenko beam its first (their truths,
 # on twice the staircase or with 3 x the modes of the slower theory path, cost ~30 s each)
+# (a vehicle case's estimates are checked in test_vehicles, on a short track: the truths here,
+# three times the modes over a whole passage, would take many minutes)
 RUNS = [(name, i) for name in cases.bundled_names() for i, _ in enumerate(cases.load(name).runs)
-        if i == 0 or not (cases.load(name).graded or cases.load(name).beam.theory != "euler-bernoulli")]
+        if (i == 0 or not (cases.load(name).graded or cases.load(name).beam.theory != "euler-bernoulli"))
+        and cases.load(name).load.vehicle is None]
 ESTIMATING = ("global-modes", "half-beams", "fem", "homogeneous")
 CHECKS = [(name, i, m) for name, i in RUNS for m in ESTIMATING
           if methods.get(m).applicable(cases.load(name), cases.load(name).runs[i].v) is None]

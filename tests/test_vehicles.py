@@ -1,5 +1,6 @@
 """Vehicles: a moving mass or oscillator coupled to the beam (cases.vehicle), by global modes
 and FE, against closed forms computed here, solve_ivp and each other."""
+import functools
 import math
 
 import numpy as np
@@ -357,3 +358,58 @@ def test_inside_the_unstable_zone_the_fe_run_grows_at_the_characteristic_roots_r
     assert residual < 1e-2 * np.ptp(zz)
     assert p[2] == pytest.approx(-root.imag, rel=0.05)
     assert p[3] == pytest.approx(root.real, rel=0.05)
+
+
+# -- the two methods against each other -------------------------------------------------------------
+def force_agreement(a, b, ends, margin):
+    """max |F_a - F_b| over the contact more than ``margin`` m from the ends, as a fraction of
+    F_a's range there."""
+    keep = (a.x > ends[0] + margin) & (a.x < ends[1] - margin)
+    return np.abs(a.contact_force - b.contact_force)[keep].max() / np.ptp(a.contact_force[keep])
+
+
+@settings(max_examples=examples(3), deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(k0=st.floats(10e6, 80e6), ratio=st.floats(0.25, 4.0), v=st.floats(60.0, 150.0),
+       m_wheel=st.floats(500.0, 2000.0), m_body=st.floats(2000.0, 20000.0), body_hz=st.floats(0.5, 3.0),
+       zeta=st.floats(0.05, 0.3), k_contact=st.floats(5e8, 3e9))
+def test_global_modes_and_fem_carry_a_drawn_oscillator_alike(k0, ratio, v, m_wheel, m_body, body_hz, zeta,
+                                                             k_contact):
+    """Contact force histories within 1 % of their range, the contact more than 1 m from the ends,
+    the FE on h = 0.0625 m with dt = 2.5e-6 s. (Its vehicle default, 0.125 m, left 4.1 % on the
+    shrunk k0 = 1e7, v = 40 m/s, 500 kg wheel on 5e8 N/m, at any dt: the mesh's share; 0.0625 m,
+    0.16 %; the global modes 0.96 % at their defaults, against dt = 5e-6 s and 400 modes.)"""
+    k_s = m_body * (2 * np.pi * body_hz) ** 2
+    vehicle = {"kind": "oscillator", "m_wheel": m_wheel, "m_body": m_body, "k_suspension": k_s,
+               "c_suspension": 2 * zeta * math.sqrt(k_s * m_body), "k_contact": k_contact}
+    case = vehicle_case(segments=((10.0, k0), (10.0, k0 * ratio)), vehicle=vehicle, v=v)
+    run = Run(v, (0.0,))
+    modes = methods.run(case, "global-modes", run)
+    fe = methods.run(case, "fem", run, FAST["fem"] | {"dt": 2.5e-6, "element_size": 0.0625})
+    assert force_agreement(modes.vehicle, fe.vehicle, (-10.0, 10.0), 1.0) < 1e-2
+
+
+ESTIMATE_TRACK = ((15.0, 20e6), (15.0, 40e6))
+ESTIMATE_RUN = Run(100.0, (-10.0, -1.0, 8.0, 10.0))
+
+
+@functools.lru_cache(maxsize=None)
+def estimate_truth():
+    """Global modes with a quarter of their step and three times their modes."""
+    case = vehicle_case(segments=ESTIMATE_TRACK, v=ESTIMATE_RUN.v)
+    modes = methods.run(case, "global-modes", ESTIMATE_RUN)
+    return methods.run(case, "global-modes", ESTIMATE_RUN,
+                       {"dt": modes.numerics["dt"] / 4, "modes": 3 * modes.numerics["modes"]})
+
+
+@pytest.mark.xdist_group("vehicle-estimates")  # one worker computes the shared truth once
+@pytest.mark.parametrize("method", VEHICLE_METHODS)
+def test_the_own_estimate_of_a_vehicle_run_bounds_its_true_error(method):
+    """The snapshots' own estimate against the converged global modes. It bounds the error, but
+    loosely (measured at 100 m/s on 30 m + 30 m: global modes 2.0e-5 against an estimate of 8.7e-4,
+    its cut modal series pessimistic for the coupled modes; FE 1.5e-4 against 1.9e-3): the test
+    asks for the bound only."""
+    case = vehicle_case(segments=ESTIMATE_TRACK, v=ESTIMATE_RUN.v)
+    r = methods.run(case, method, ESTIMATE_RUN)
+    truth = estimate_truth()
+    error = np.abs(resample(r, truth.x) - truth.w).max() / np.abs(truth.w).max()
+    assert error <= r.convergence
