@@ -49,10 +49,18 @@ def green(case: Case, x_load, x) -> np.ndarray:
     at each x_load."""
     x_load = np.atleast_1d(np.asarray(x_load, float))
     x = np.atleast_1d(np.asarray(x, float))
-    ks = [s.k for s in case.foundation]
-    sup = (case.supports.left, case.supports.right)
     if case.beam.theory == "timoshenko":  # rotary inertia does not act statically: Rayleigh is EB here
         return theory_statics.green(case, x_load, x)
+    p, seg, dg, u, lref = _node_solution(case, x_load)
+    return _evaluate(case, p, seg, dg, u, lref, x_load, x)
+
+
+def _node_solution(case: Case, x_load):
+    """The exact static stiffness's solution for each load: the segments' exponents p, the
+    segment holding each load, its Green's function's end DOFs dg and the node displacements u
+    (in l_ref units: lref)."""
+    ks = [s.k for s in case.foundation]
+    sup = (case.supports.left, case.supports.right)
     if max(ks) == 0.0 and "clamped" not in sup and sup != ("pinned", "pinned"):
         raise CaseError(f"statics: a {sup[0]}-{sup[1]} beam without foundation has no static solution")
     ls = np.diff(np.asarray(case.edges))
@@ -65,7 +73,7 @@ def green(case: Case, x_load, x) -> np.ndarray:
     u = np.zeros_like(f)
     if keep.size:
         u[:, keep] = scipy.linalg.solve(K[0], f[:, keep].T, assume_a="sym").T
-    return _evaluate(case, p, seg, dg, u, lref, x_load, x)
+    return p, seg, dg, u, lref
 
 
 # Load positions per call when a theory's solver gives only whole matrices (green_at_load).
@@ -82,18 +90,7 @@ def green_at_load(case: Case, x_load) -> np.ndarray:
             part = x_load[lo:lo + GREEN_BLOCK]
             out[lo:lo + GREEN_BLOCK] = np.diagonal(theory_statics.green(case, part, part))
         return out
-    ks = [s.k for s in case.foundation]
-    sup = (case.supports.left, case.supports.right)
-    ls = np.diff(np.asarray(case.edges))
-    lref = float(ls.min())
-    K, _, p = assembly.assemble(case.beam.EI, ks, ls, np.array([-min(ks)]), sup, lref)
-    keep = assembly.free_dofs(len(ks) + 1, sup)
-    seg = case.segments_at(x_load)
-    dg, Fg = _particular_ends(case, x_load, seg)
-    f = _nodal_forces(case, p, seg, dg, Fg, lref)
-    u = np.zeros_like(f)
-    if keep.size:
-        u[:, keep] = scipy.linalg.solve(K[0], f[:, keep].T, assume_a="sym").T
+    p, seg, dg, u, lref = _node_solution(case, x_load)
     EI, edges = case.beam.EI, np.asarray(case.edges)
     out = np.zeros(x_load.size)
     for i, s in enumerate(case.foundation):

@@ -49,13 +49,24 @@ def test_a_vehicle_carries_its_weight_as_the_load_and_keeps_v_start_and_directio
 
 @pytest.mark.parametrize("field,value", [("m_wheel", -1.0), ("m_body", 0.0), ("k_suspension", -5.0),
                                          ("c_suspension", -1.0), ("k_contact", 0.0), ("g", -9.81),
-                                         ("kind", "bogie"), ("contact", "sticky")])
+                                         ("duration", -1.0), ("kind", "bogie"), ("contact", "sticky")])
 def test_bad_vehicle_values_name_the_field_and_the_value(field, value):
     d = case_dict(SHORT)
     del d["load"]["P"]
     d["vehicle"] = dict(OSCILLATOR, **{field: value})
     with pytest.raises(CaseError, match=rf"vehicle\.{field}.*{value}"):
         cases.from_dict(d)
+
+
+def test_the_cli_refuses_a_bad_vehicle_in_one_line_with_exit_2(tmp_path, capsys):
+    from importlib import resources
+    from compare.cli import main
+    text = (resources.files("cases") / "vehicle_case_study_2.toml").read_text()
+    bad = tmp_path / "bad_vehicle.toml"
+    bad.write_text(text.replace("m_wheel = 1800.0", "m_wheel = -1800.0"))
+    assert main(["run", str(bad), "--method", "global-modes", "--v", "100", "--positions", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "vehicle.m_wheel" in err[0] and "-1800" in err[0]
 
 
 def test_a_force_and_a_vehicle_together_are_refused():
