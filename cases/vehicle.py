@@ -330,7 +330,8 @@ class Trace:
 
     @property
     def contact_lost(self) -> list[list[float]]:
-        """[t_start, t_end] of every interval without contact (F = 0)."""
+        """[t_start, t_end] of every interval without contact: F = 0 for a unilateral contact; for
+        a bilateral one the intervals where it pulls (F < 0), where the wheel would leave the rail."""
         return lost_intervals(self.t, self.contact_force)
 
     def at(self, t) -> "Trace":
