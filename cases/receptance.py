@@ -19,9 +19,9 @@ transform's continuation from strongly growing Omega, where the classification b
 is the causal one, to the real axis. At v = 0, Omega = 0 it is Hetenyi's 2 k / beta.
 
 A vehicle that the beam carries at that point adds its own dynamic stiffness
-(:func:`vehicle_receptance`); their free vibrations are the roots of
-1 / chi + 1 / k_contact - 1 / G = 0 (:func:`characteristic`), G(Omega) the force a wheel
-driven at z exp(i Omega t) needs, per unit z.
+(:func:`vehicle_receptance`): G(Omega), the force a wheel driven at z exp(i Omega t) needs,
+per unit z; their free vibrations are the roots of 1 / chi + 1 / k_contact - 1 / G = 0
+(:mod:`analytic.vehicle_stability`).
 
 >>> from cases import Beam
 >>> beam = Beam(210e9, 6110e-8, 119.87)
@@ -62,11 +62,3 @@ def vehicle_receptance(vehicle, omega) -> np.ndarray:
         G = G + s * vehicle.m_body * omega**2 / (s - vehicle.m_body * omega**2)
     return G
 
-
-def characteristic(beam, k: float, c: float, v: float, vehicle, omega) -> np.ndarray:
-    """1 / chi + 1 / k_contact - 1 / G (the contact term 0 when rigid), times chi(0): zero at the
-    coupled system's free vibrations exp(i Omega t)."""
-    chi = stiffness(beam, k, c, v, omega)
-    contact = 0.0 if vehicle.rigid else 1.0 / vehicle.k_contact
-    static = stiffness(beam, k, c, v, 0.0)[0].real
-    return static * (1.0 / chi + contact - 1.0 / vehicle_receptance(vehicle, omega))

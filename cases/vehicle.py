@@ -334,11 +334,6 @@ class Trace:
         a bilateral one the intervals where it pulls (F < 0), where the wheel would leave the rail."""
         return lost_intervals(self.t, self.contact_force)
 
-    def at(self, t) -> "Trace":
-        """The trace linearly interpolated to other instants (within its own)."""
-        t = np.asarray(t, float)
-        return Trace(t, *(np.interp(t, self.t, getattr(self, name)) for name in ("x",) + self.FIELDS))
-
     def to_json(self) -> dict:
         out = {"t": self.t.tolist(), "x": self.x.tolist()}
         out.update({name: np.asarray(getattr(self, name), float).tolist() for name in self.FIELDS})
