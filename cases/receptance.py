@@ -39,15 +39,17 @@ def stiffness(beam, k: float, c: float, v: float, omega) -> np.ndarray:
     and v exceeds the undamped beam's critical velocity)."""
     omega = np.atleast_1d(np.asarray(omega, complex))
     EI, mu = beam.EI, beam.mu
-    out = np.empty(omega.shape, complex)
-    for i, w in enumerate(omega):
-        coefficients = [EI, 0.0, -mu * v * v, 2 * mu * w * v - 1j * c * v, k - mu * w * w + 1j * c * w]
-        roots = np.roots(coefficients)
-        slope = np.polyval(np.polyder(coefficients), roots)
-        upper = roots.imag > 0
-        out[i] = 1.0 / (1j * np.sum(1.0 / slope[upper]))
-    return out
-
+    # the monic quartic kappa^4 + c2 kappa^2 + c1 kappa + c0, every Omega at once: the roots are
+    # the eigenvalues of its companion matrices, stacked
+    c2 = np.full(omega.shape, -mu * v * v / EI, complex)
+    c1 = (2 * mu * omega * v - 1j * c * v) / EI
+    c0 = (k - mu * omega * omega + 1j * c * omega) / EI
+    companion = np.zeros(omega.shape + (4, 4), complex)
+    companion[..., 1:, :3] = np.eye(3)
+    companion[..., :, 3] = -np.stack([c0, c1, c2, np.zeros(omega.shape)], axis=-1)
+    roots = np.linalg.eigvals(companion)  # (..., 4)
+    slope = EI * (4 * roots**3 + 2 * c2[..., None] * roots + c1[..., None])  # D'(kappa)
+    return 1.0 / (1j * np.sum(np.where(roots.imag > 0, 1.0 / slope, 0.0), axis=-1))
 
 def vehicle_receptance(vehicle, omega) -> np.ndarray:
     """G(Omega): the force a wheel needs per unit displacement z exp(i Omega t), N/m.
