@@ -46,31 +46,16 @@ from cases.vehicle import Profile, Trace, contact_frequency, passage_time
 
 from . import duhamel, modal, statics
 from .junction import StepOperators
+from .uniform_grid import grid_sum
 
-# Steps whose mode shapes are evaluated at once (modes x terms x STEP_BLOCK complex numbers).
+# Steps whose mode shapes are evaluated at once (modes x STEP_BLOCK numbers per array).
 STEP_BLOCK = 1024
-# Along the path the shape terms exp(rho (xi - anchor)) are evaluated once per run of at most
-# LINE_CHUNK grid points and multiplied by exp(rho j dxi) within it; EXPONENT_LIMIT bounds
-# |Re rho| times a run's length, so neither factor over- or underflows where the product matters.
-LINE_CHUNK = 64
-EXPONENT_LIMIT = 40.0
-
-
-def line_terms(seg: modal.SegmentTerms, xi_first: float, dxi: float, count: int) -> np.ndarray:
-    """exp(rho (xi_first + b dxi - anchor)) for b = 0 .. count - 1: (N, m, count), one complex
-    exponential per run of grid points and products within it (the grid is uniform)."""
-    growth = float(np.abs(seg.rho.real).max()) * abs(dxi)
-    chunk = int(max(1, min(LINE_CHUNK, EXPONENT_LIMIT / growth))) if growth > 0 else LINE_CHUNK
-    starts = xi_first + dxi * np.arange(0, count, chunk)
-    first = np.exp(seg.rho[:, :, None] * (starts[None, None, :] - seg.anchor[:, :, None]))
-    within = np.exp(seg.rho[:, :, None] * (dxi * np.arange(chunk))[None, None, :])
-    N, m = seg.rho.shape
-    return (first[:, :, :, None] * within[:, :, None, :]).reshape(N, m, -1)[:, :, :count]
 
 
 def line_shapes(modes: modal.ModeSet, x_first: float, dx: float, count: int) -> np.ndarray:
     """Mode shapes at the uniform grid x_first + b dx, b < count (from the left end): (N, count),
-    as :meth:`modal.ModeSet.shapes` gives them, segment by segment along the grid."""
+    as :meth:`modal.ModeSet.shapes` gives them (to 1.4e-9 of the terms' size:
+    :mod:`analytic.uniform_grid`), segment by segment along the grid."""
     x = x_first + dx * np.arange(count)
     lo, hi = modes.segments[0].x0, modes.segments[-1].x1
     tol = 1e-12 * (hi - lo)
@@ -79,11 +64,11 @@ def line_shapes(modes: modal.ModeSet, x_first: float, dx: float, count: int) -> 
     for i, seg in enumerate(modes.segments):
         last = i == len(modes.segments) - 1
         inside = (x >= seg.x0 - (tol if i == 0 else 0.0)) & ((x <= seg.x1 + tol) if last else (x < seg.x1))
-        idx = np.flatnonzero(inside)
+        idx = np.flatnonzero(inside)  # a run of consecutive points: the grid is monotonic
         if idx.size == 0:
             continue
-        E = line_terms(seg, x[idx[0]] - seg.x0, dx, idx.size)
-        out[:, idx] = np.einsum("nm,nmb->nb", seg.c, E).real
+        first, last = idx[0], idx[-1] + 1
+        out[:, first:last] = grid_sum(seg.c, seg.rho * (x[first] - seg.x0 - seg.anchor), seg.rho * dx, last - first)
     return out
 
 
@@ -168,21 +153,16 @@ def weight_steps(modes: modal.ModeSet, path: list[Pass], P: float, grid: np.ndar
     for p in path:
         inside = (t0 >= p.t_in) & (t1 <= p.t_out * (1 + 1e-12))
         straddles |= (t0 < p.t_out) & (t1 > p.t_in) & ~inside
-        idx = np.flatnonzero(inside)
+        idx = np.flatnonzero(inside)  # consecutive steps
         if idx.size:
+            first, last = idx[0], idx[-1] + 1
             # exp(e0 + s (t_k - t_in)): the shape terms at the step's start, along the uniform grid
-            e = np.exp(p.e0 + p.s * (t0[idx[0]] - p.t_in))[:, :, None] * \
-                line_terms(_unit(p), 0.0, dt, idx.size)
-            dq[:, idx] = P * np.einsum("nmb,nm->nb", e, p.step_q).real
-            dv[:, idx] = P * np.einsum("nmb,nm->nb", e, p.step_v).real
+            e0 = p.e0 + p.s * (t0[first] - p.t_in)
+            dq[:, first:last], dv[:, first:last] = grid_sum(P * np.array([p.step_q, p.step_v]), e0, p.s * dt,
+                                                            last - first)
     for b in np.flatnonzero(straddles):
         dq[:, b], dv[:, b] = weight_part(modes, path, P, t0[b], t1[b])
     return dq, dv
-
-
-def _unit(p: Pass) -> modal.SegmentTerms:
-    """Terms exp(s tau): the weight's modal force exponents over time, anchored at tau = 0."""
-    return modal.SegmentTerms(0.0, 0.0, p.seg.c, p.s, np.zeros(p.s.shape))
 
 
 # The held force's share of the step-end increment: HELD_SPRING for a contact spring (the
@@ -229,7 +209,7 @@ def march(modes: modal.ModeSet, case: Case, v: float, steps: int, times, theta: 
     vs = VehicleStep.over(vehicle, dt)
     n = len(vehicle.dofs)
     wheel, body = n - 1, 0
-    gamma_w = vs.response[wheel]
+    gamma_w = float(vs.response[wheel])
     k_c = vehicle.k_contact
 
     times = np.asarray(times, float)
@@ -239,55 +219,104 @@ def march(modes: modal.ModeSet, case: Case, v: float, steps: int, times, theta: 
     si = 0
     while si < times.size and times[order[si]] <= 0.0:
         si += 1
+    next_snapshot = float(times[order[si]]) - 1e-9 * dt if si < times.size else np.inf
 
-    q = np.zeros(modes.count)
-    vel = np.zeros(modes.count)
+    # The modes' state as (2, N): row 0 the coordinates q, row 1 their rates. Over a step it goes
+    # to A state + weight + held unit (:class:`Block`), A the free transition (diagonal in the
+    # mode, 2 x 2 in (q, q'): state * diagonal + state[::-1] * across); so a step costs five
+    # products over the modes.
+    diagonal = np.array([op.qq, op.vv])
+    across = np.array([op.qv, op.vq])
+    state = np.zeros((2, modes.count))
     y = np.zeros(2 * n)
     y[:n] = profile[0]  # the vehicle at rest on the rail's profile at the entry
     states = np.zeros((steps + 1, 2 * n))
     states[0] = y
     dF = np.zeros(steps + 1)
+    transition, response = vs.transition, vs.response
+    unilateral = vehicle.unilateral
+    increment = 0.0  # dF at the step ends, the latest
     for lo in range(0, steps, STEP_BLOCK):
         hi = min(steps, lo + STEP_BLOCK)
-        phi_end = line_shapes(modes, x_end[lo + 1], d * v * dt, hi - lo)  # (N, block)
-        phi_mid = line_shapes(modes, x_mid[lo], d * v * dt, hi - lo)
-        weight_q, weight_v = weight_steps(modes, path, W, grid, lo, hi)
-        residual = _residual(case, modes, x_end[lo + 1:hi + 1], phi_end)
-        # the held force's share theta of the step-end increment reaches w_c through the modes
-        # over the step, and the whole increment through the left-out modes' residual R
-        flexibility = theta * np.einsum("nb,nb->b", phi_end, phi_mid * op.qc[:, None]) + residual
+        block = Block.over(modes, case, path, op, grid, lo, hi, x_mid[lo], d * v * dt, theta, gamma_w,
+                           profile[lo + 1:hi + 1])
+        rows, weight, unit = block.rows, block.weight, block.unit
+        known, through_modes, flexibility = block.known, block.through_modes, block.flexibility
         for b, k in enumerate(range(lo, hi)):
-            start_share = (1.0 - theta) * dF[k] * phi_mid[:, b]
-            qn, vn = op.free(q, vel)
-            qn += weight_q[:, b] + start_share * op.qc
-            vn += weight_v[:, b] + start_share * op.vc
-            yn = vs.transition @ y + (1.0 - theta) * dF[k] * vs.response
-            gap = yn[wheel] - phi_end[:, b] @ qn - W * residual[b] - profile[k + 1]
+            previous = state
+            free = diagonal * state + across * state[::-1]
+            vehicle_free = transition @ y
+            start_share = (1.0 - theta) * increment
+            gap = float(vehicle_free[wheel]) + start_share * (gamma_w - through_modes[b]) - \
+                float(rows[b] @ free[0]) - known[b]
+            previous_increment = increment
             if k_c is None:
-                increment = gap / (flexibility[b] - theta * gamma_w)
+                increment = gap / flexibility[b]
             else:
-                increment = k_c * gap / (1.0 + k_c * (flexibility[b] - theta * gamma_w))
-            if vehicle.unilateral and W + increment < 0.0:
+                increment = k_c * gap / (1.0 + k_c * flexibility[b])
+            if unilateral and W + increment < 0.0:
                 increment = -W
-            held = theta * increment + (1.0 - theta) * dF[k]
-            g = held * phi_mid[:, b]
-            q_old, v_old = q, vel
-            q, vel = qn + theta * increment * phi_mid[:, b] * op.qc, vn + theta * increment * phi_mid[:, b] * op.vc
-            y = yn + theta * increment * vs.response
+            held = theta * increment + start_share
+            state = free + weight[b]
+            state += held * unit[b]
+            y = vehicle_free + held * response
             states[k + 1] = y
             dF[k + 1] = increment
-            end = grid[k + 1]
-            while si < times.size and times[order[si]] <= end + 1e-9 * dt:
+            while (k + 1) * dt >= next_snapshot:  # a snapshot within this step
                 j = order[si]
                 tau = min(max(times[j] - grid[k], 1e-300), dt)
-                part = StepOperators.over(modes.a, modes.omega2, tau)
-                snapshot_q[:, j] = part.free(q_old, v_old)[0] + g * part.qc + \
-                    weight_part(modes, path, W, grid[k], grid[k] + tau)[0]
-                snapshot_force[j] = W + dF[k] + (tau / dt) * (increment - dF[k])
+                snapshot_q[:, j] = within_step(modes, path, W, previous, held * block.phi_mid[:, b], grid[k], tau)
+                snapshot_force[j] = W + previous_increment + (tau / dt) * (increment - previous_increment)
                 si += 1
+                next_snapshot = float(times[order[si]]) - 1e-9 * dt if si < times.size else np.inf
     accelerations = states @ vs.rates.T + dF[:, None] * vs.forcing[None, :]
     return March(grid, W + dF, states[:, wheel], states[:, body], accelerations[:, n + body], snapshot_q,
                  snapshot_force)
+
+
+@dataclass(frozen=True)
+class Block:
+    """What the steps lo .. hi - 1 need, all known before they are taken: the shapes at the
+    contact's end and mid positions (rows: (block, N), step b's end shapes contiguous), the
+    weight's step (block, 2, N) and the modes' response to the unit force held at the mid
+    position (block, 2, N); and, as Python floats, since the loop over the steps runs over
+    scalars: w_c at the step's end from the weight's step, its static remainder W R and the
+    profile (known); the end shapes' product with the held unit response (through_modes); the
+    step's contact flexibility to the held share theta (flexibility: through the modes over
+    the step, the left-out modes' residual R taking the increment, less the wheel's own
+    theta gamma_w)."""
+
+    phi_mid: np.ndarray
+    rows: np.ndarray
+    weight: np.ndarray
+    unit: np.ndarray
+    known: list
+    through_modes: list
+    flexibility: list
+
+    @classmethod
+    def over(cls, modes, case, path, op, grid, lo, hi, x_mid, dx, theta, gamma_w, profile) -> "Block":
+        """The block of steps lo .. hi - 1 of ``grid``, its first mid position x_mid (from the
+        left end), the contact's travel per step dx (signed) and the profile at the ends."""
+        W = case.load.vehicle.weight
+        # the shapes at the steps' mid and end positions, alternately on one grid of half steps
+        both = line_shapes(modes, x_mid, 0.5 * dx, 2 * (hi - lo))
+        phi_mid, phi_end = both[:, 0::2], both[:, 1::2]  # (N, block) each
+        weight_q, weight_v = weight_steps(modes, path, W, grid, lo, hi)
+        residual = _residual(case, modes, x_mid + 0.5 * dx + dx * np.arange(hi - lo), phi_end)
+        through_modes = np.einsum("nb,nb->b", phi_end, phi_mid * op.qc[:, None])
+        known = np.einsum("nb,nb->b", phi_end, weight_q) + W * residual + profile
+        return cls(phi_mid, np.ascontiguousarray(phi_end.T), np.stack([weight_q.T, weight_v.T], axis=1),
+                   np.array([op.qc, op.vc])[None, :, :] * phi_mid.T[:, None, :], known.tolist(),
+                   through_modes.tolist(), (theta * through_modes + residual - theta * gamma_w).tolist())
+
+
+def within_step(modes, path, W, previous, held_shape, t_start, tau):
+    """The modal coordinates tau into a step from ``previous`` (2, N), under the held force's
+    modal loads ``held_shape`` and the weight."""
+    part = StepOperators.over(modes.a, modes.omega2, tau)
+    return part.free(previous[0], previous[1])[0] + held_shape * part.qc + \
+        weight_part(modes, path, W, t_start, t_start + tau)[0]
 
 
 def _residual(case, modes, x, phi):
