@@ -18,7 +18,7 @@ from .model import GRADINGS, SUPPORTS, Beam, Case, CaseError, Damping, Load, Run
 
 _TOP_KEYS = {"name", "title", "beam", "foundation", "supports", "load", "damping", "runs", "numerics",
              "tolerances", "report", "sweep", "spectrum", "transition", "vehicle", "irregularity"}
-TOLERANCES = {"displacement", "analytic", "frequency"}
+TOLERANCES = {"displacement", "analytic", "frequency", "contact_force"}
 _REQUIRED = ("beam", "supports")  # and [[foundation]] or [transition]; [load] only where a load is needed
 ENTRIES = ("rest", "steady")
 DEFAULT_SWEEP_EXCLUDE = 20.0  # m next to each support left out of a sweep's maxima

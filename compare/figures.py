@@ -214,3 +214,37 @@ def design_speeds(path, case, results, target):
     ax.legend(fontsize=7, ncol=3)
     ax.set_title(f"{case.name}: amplification over the local steady state", fontsize=10)
     return _save(fig, path)
+
+
+def contact_forces(path, v, traces, weight, interfaces, irregularities, ends, exclude):
+    """traces: {method: cases.vehicle.Trace}. The contact force (kN) and the body's acceleration
+    against the contact's position, scaled on the samples more than ``exclude`` m from ``ends``."""
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 5.2), sharex=True, height_ratios=(2, 1))
+    lo, hi = ends[0] + exclude, ends[1] - exclude
+    force_range, accel_range = [], []
+    for m, t in traces.items():
+        keep = (t.x > lo) & (t.x < hi)
+        top.plot(t.x, 1e-3 * t.contact_force, label=m, **_style(m))
+        bottom.plot(t.x, t.body_acceleration, label=m, **_style(m))
+        force_range += [t.contact_force[keep].min(), t.contact_force[keep].max()]
+        accel_range += [np.abs(t.body_acceleration[keep]).max()]
+    for ax in (top, bottom):
+        for xi in interfaces:
+            ax.axvline(xi, color="0.6", lw=0.8)
+        for a, b in irregularities:
+            ax.axvspan(a, b, color="tab:orange", alpha=0.15, lw=0)
+        for a, b in ((ends[0], lo), (hi, ends[1])):
+            ax.axvspan(a, b, facecolor="none", edgecolor="0.75", hatch="//", lw=0)
+    top.axhline(1e-3 * weight, color="0.4", lw=0.8, ls="--")
+    if force_range:
+        f_lo, f_hi = 1e-3 * min(force_range), 1e-3 * max(force_range)
+        pad = 0.1 * (f_hi - f_lo) or 0.05 * abs(f_hi)
+        top.set_ylim(f_lo - pad, f_hi + pad)
+        a = max(accel_range)
+        bottom.set_ylim(-1.1 * a, 1.1 * a)
+    top.set_ylabel("contact force (kN)")
+    bottom.set_ylabel("body accel. (m/s^2)")
+    bottom.set_xlabel("contact position from the stiffness change (m)")
+    top.set_title(f"Vehicle crossing the transition, v = {v:g} m/s", fontsize=9)
+    top.legend(fontsize=8, ncol=3)
+    return _save(fig, path)

@@ -20,7 +20,7 @@ from analytic import envelope, global_modes, modal, staircase
 from cases import Case, ResolutionWarning, bundled_names, load, plain
 from cases.method import train_length
 
-from . import figures, frequencies, length_study, methods, theories
+from . import figures, frequencies, length_study, methods, theories, vehicles
 from .io import write_atomic, write_json
 from .metrics import discrepancy, resample, verdict
 from .progress import Progress
@@ -50,6 +50,9 @@ def main(names, out, only_with_runs=False) -> int:
         for run in metrics["runs"]:
             for pair, d in run["pairs"].items():
                 rows.append((case.name, run["v"], pair, d["worst_max_rel"], d["verdict"]))
+        for run in metrics.get("vehicle", {}).get("runs", []):
+            for pair, d in run["pairs"].items():
+                rows.append((case.name, run["v"], f"{pair} (F)", d["worst_force_rel"], d["verdict"]))
     print(f"\n{'case':<22} {'v m/s':>7}  {'pair':<30} {'worst':>9}  verdict")
     for name, v, pair, worst, ok in rows:
         print(f"{name:<22} {v:7.2f}  {pair:<30} {worst:9.2e}  {ok}")
@@ -104,6 +107,8 @@ def case_report(case: Case, folder: Path, bar: Progress | None = None) -> dict:
     metrics["spectrum"] = frequencies.compare(case, results, skipped, folder, figs)
     if case.extra.get("length_study"):
         metrics["length_study"] = length_study.study(case, folder=folder, figs=figs)
+    if case.load is not None and case.load.vehicle is not None:
+        metrics["vehicle"] = vehicles.study(case, results, tol.get("contact_force"), folder, figs)
     if "steady_entry" in case.extra:
         metrics["steady_entry"] = _steady_entry(case, folder, figs)
     if case.extra.get("theories"):
@@ -120,6 +125,7 @@ def case_report(case: Case, folder: Path, bar: Progress | None = None) -> dict:
         verdicts.append("fail")
     verdicts += [p["verdict"] for e in metrics.get("envelopes", []) for p in e["pairs"].values()]
     verdicts += theories.verdicts(metrics.get("theories"))
+    verdicts += vehicles.verdicts(metrics.get("vehicle"))
     if metrics["spectrum"] and metrics["spectrum"].get("verdict"):
         verdicts.append(metrics["spectrum"]["verdict"])
     metrics["verdict"] = "fail" if "fail" in verdicts else ("pass" if "pass" in verdicts else "n/a")
@@ -251,7 +257,8 @@ def _parameters(case: Case) -> dict:
                          for s, v in zip(case.foundation, case.critical_velocities())],
             "supports": [case.supports.left, case.supports.right], "P": case.load.P,
             "train": case.load.train or None, "axles": len(case.load.axle_set),
-            "train_length": train_length(case.load), "damping": dict(case.damping.__dict__)}
+            "train_length": train_length(case.load), "damping": dict(case.damping.__dict__),
+            "vehicle": case.load.vehicle.describe() if case.load.vehicle is not None else None}
 
 
 def _markdown(case: Case, m: dict, figs) -> str:
@@ -265,7 +272,7 @@ def _markdown(case: Case, m: dict, figs) -> str:
         L += _run_section(run, m)
     L += _spectrum_section(m.get("spectrum")) + _length_section(m.get("length_study"))
     L += _steady_section(m.get("steady_entry")) + _envelope_section(m.get("envelopes"))
-    L += theories.section(m.get("theories"))
+    L += theories.section(m.get("theories")) + vehicles.section(m.get("vehicle"))
     L += ["", "## Figures", ""]
     for name, caption in figs:
         L += [f"![{name}]({name})", "", f"*{caption}*", ""]
@@ -282,8 +289,18 @@ def _case_section(case: Case, m: dict) -> list[str]:
     load = (f"P = {p['P'] / 1e3:g} kN" if p["P"] is not None else
             f"train {p['train'] or '(axles)'}: {p['axles']} axles over {p['train_length']:g} m (positions are the "
             "leading axle's)")
+    if p.get("vehicle"):
+        load = _vehicle_text(p["vehicle"])
     return L + ["", f"EI = {p['E'] * p['I']:.4g} N m^2, mu = {p['mu']:g} kg/m, {p['theory']} beam, {load}, "
                 f"supports {p['supports'][0]}-{p['supports'][1]}, damping {p['damping']['kind']}."]
+
+
+def _vehicle_text(d: dict) -> str:
+    contact = f"Hertz spring {d['k_contact']:.3g} N/m" if d["k_contact"] else "rigid contact"
+    body = (f", body {d['m_body']:g} kg on {d['k_suspension']:.3g} N/m and {d['c_suspension']:.3g} N s/m"
+            if d["kind"] == "oscillator" else "")
+    return (f"a {d['kind']}: wheel {d['m_wheel']:g} kg{body}, {contact}, {d['contact']}, weight "
+            f"{d['weight'] / 1e3:.2f} kN (g = {d['g']:g} m/s^2)")
 
 
 def _methods_section(m: dict) -> list[str]:

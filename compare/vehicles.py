@@ -1,5 +1,6 @@
 """What a track engineer reads off a vehicle run: the contact force's extremes, the dynamic
-amplification, the body's acceleration and the loss of contact.
+amplification, the body's acceleration and the loss of contact; and the report's vehicle study,
+every method's contact force against every other's.
 
 The ends are reported apart: with pinned (or clamped) ends the rail is held at w = 0, so the
 wheel arriving there is forced back onto the undeflected line and F spikes to several times
@@ -20,6 +21,9 @@ from __future__ import annotations
 import numpy as np
 
 from cases.load import DEFAULT_SWEEP_EXCLUDE
+
+from . import figures
+from .metrics import verdict
 
 
 def away_from_ends(trace, ends, exclude: float) -> np.ndarray:
@@ -58,3 +62,72 @@ def describe(s: dict) -> str:
         text += (f"; contact lost {len(s['contact_lost'])} times, {s['time_without_contact'] * 1e3:.2f} ms "
                  "in all")
     return text
+
+
+def force_difference(a, b, ends, exclude: float = DEFAULT_SWEEP_EXCLUDE) -> float:
+    """max |F_b - F_a| over a's samples more than ``exclude`` m from the ends, as a fraction of
+    F_a's range there (b interpolated to a's instants: both methods sample at ``sample``)."""
+    keep = away_from_ends(a, ends, exclude)
+    F_b = np.interp(a.t, b.t, b.contact_force)
+    return float(np.abs(F_b - a.contact_force)[keep].max() / np.ptp(a.contact_force[keep]))
+
+
+def study(case, results: dict, tolerance: float | None, folder, figs: list) -> dict:
+    """Every run's vehicle summaries and the pairwise contact-force differences, judged against
+    ``tolerance`` (a fraction of the force's range more than the sweeps' 20 m from the ends),
+    with one figure per run: the contact force and the body's acceleration against position."""
+    ends = (case.from_left(0.0), case.from_left(case.length))
+    weight = case.load.vehicle.weight
+    out = {"weight": weight, "exclude": DEFAULT_SWEEP_EXCLUDE, "runs": []}
+    for v, res in results.items():
+        traces = {name: r.vehicle for name, r in res.items() if r.vehicle is not None}
+        entry = {"v": v, "methods": {name: summary(t, weight, ends) for name, t in traces.items()}, "pairs": {}}
+        names = list(traces)
+        for i, a in enumerate(names):
+            for b in names[i + 1:]:
+                worst = force_difference(traces[a], traces[b], ends)
+                entry["pairs"][f"{a} vs {b}"] = {"worst_force_rel": worst, "tolerance": tolerance,
+                                                 "verdict": verdict(worst, tolerance)}
+        out["runs"].append(entry)
+        name = f"contact_force_v{v:g}.png"
+        figures.contact_forces(folder / name, v, traces, weight, case.from_left(np.array(case.interfaces)),
+                               [piece.extent for piece in case.irregularities], ends, DEFAULT_SWEEP_EXCLUDE)
+        figs.append((name, f"Contact force and body acceleration against the contact's position, v = {v:g} m/s: "
+                           "the transition (grey line) and the irregularities (shaded) marked, the weight dashed; "
+                           "the scale is set more than 20 m from the ends (hatched), where the pinned supports "
+                           "force the wheel back to w = 0."))
+    return out
+
+
+def verdicts(vehicle_study: dict | None) -> list[str]:
+    if not vehicle_study:
+        return []
+    return [p["verdict"] for run in vehicle_study["runs"] for p in run["pairs"].values()]
+
+
+def section(vehicle_study: dict | None) -> list[str]:
+    """The report's vehicle section: per run a table of the engineer's figures and the pairs."""
+    if not vehicle_study:
+        return []
+    W = vehicle_study["weight"]
+    L = ["", "## The vehicle: contact force and body acceleration", "",
+         f"Weight W = {W / 1e3:.2f} kN. Extremes more than {vehicle_study['exclude']:g} m from the ends; "
+         "the ends' own peak beside them (the pinned supports force the wheel back to w = 0). For a bilateral "
+         "contact, 'contact lost' lists where it pulls, where a real wheel would leave the rail.", "",
+         "| v (m/s) | method | peak F (kN) | at (m) | min F (kN) | at (m) | peak / W | body accel (m/s^2) | "
+         "ends' peak (kN) | contact lost (ms) |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for run in vehicle_study["runs"]:
+        for name, s in run["methods"].items():
+            end = f"{s['end_peak_force'] / 1e3:.1f}" if s["end_peak_force"] is not None else "-"
+            lost = f"{1e3 * s['time_without_contact']:.2f} ({len(s['contact_lost'])})" if s["contact_lost"] else "-"
+            L.append(f"| {run['v']:g} | {name} | {s['peak_force'] / 1e3:.2f} | {s['peak_force_at']:.2f} | "
+                     f"{s['min_force'] / 1e3:.2f} | {s['min_force_at']:.2f} | {s['dynamic_amplification']:.4f} | "
+                     f"{s['peak_body_acceleration']:.3g} | {end} | {lost} |")
+    L += ["", "Contact force, max |F_a - F_b| / range of F_a (more than "
+          f"{vehicle_study['exclude']:g} m from the ends):", "",
+          "| v (m/s) | pair | worst | tolerance | verdict |", "|---|---|---|---|---|"]
+    for run in vehicle_study["runs"]:
+        for pair, d in run["pairs"].items():
+            tol = f"{d['tolerance']:g}" if d["tolerance"] is not None else "-"
+            L.append(f"| {run['v']:g} | {pair} | {d['worst_force_rel']:.2e} | {tol} | {d['verdict']} |")
+    return L

@@ -116,6 +116,30 @@ def test_the_profile_pieces_match_their_formulas_and_derivatives():
             assert smooth.mean() > 0.999
 
 
+def test_the_march_shapes_and_weight_steps_are_the_exact_ones_along_the_path():
+    """The march evaluates the shapes and the weight's steps exactly at every S-th point and by
+    quintic Hermite between (analytic.uniform_grid, bound 1.4e-9 of the terms' size): against
+    ModeSet.shapes point by point, and the weight's exact integration step by step, across the
+    junction and the first steps of the passage."""
+    from analytic import global_modes, vehicle_modes
+    case = cases.load("vehicle_case_study_2")
+    modes = global_modes.damped_modes(case, 300).modes
+    dx = 1.4e-3
+    x = case.to_left(-1.0)
+    shapes = vehicle_modes.line_shapes(modes, x, dx, 1500)  # 2.1 m over the junction
+    exact = modes.shapes(x + dx * np.arange(1500))
+    assert np.abs(shapes - exact).max() < 1e-8 * np.abs(exact).max()
+    v, dt = 83.33, 1.7e-5
+    path = vehicle_modes.passes(modes, case, v, dt)
+    grid = dt * np.arange(801)
+    W = case.load.vehicle.weight
+    dq, dv = vehicle_modes.weight_steps(modes, path, W, grid, 0, 800)
+    for k in (0, 1, 399, 799):
+        q, qd = vehicle_modes.weight_part(modes, path, W, grid[k], grid[k + 1])
+        assert np.abs(dq[:, k] - q).max() < 1e-8 * np.abs(q).max()
+        assert np.abs(dv[:, k] - qd).max() < 1e-8 * np.abs(qd).max()
+
+
 @pytest.mark.parametrize("method", ["steady-state", "infinite", "half-beams", "homogeneous"])
 def test_methods_that_carry_no_vehicle_say_so(method):
     case = vehicle_case(segments=((60.0, 20e6),)) if method == "homogeneous" else vehicle_case()
@@ -401,6 +425,34 @@ def test_global_modes_and_fem_carry_a_drawn_oscillator_alike(k0, ratio, v, m_whe
     modes = methods.run(case, "global-modes", run)
     fe = methods.run(case, "fem", run, FAST["fem"] | {"dt": 2.5e-6, "element_size": 0.0625})
     assert force_agreement(modes.vehicle, fe.vehicle, (-10.0, 10.0), 1.0) < 1e-2
+
+
+REPORT_DIP = {"kind": "cosine_dip", "position": 2.0, "length": 4.0, "depth": 0.002}
+
+
+def test_the_report_of_a_vehicle_case_tabulates_the_contact_force_and_judges_the_methods_by_it(tmp_path):
+    """``beamjump report`` on a vehicle case: its table holds each method's extremes of the
+    contact force more than 20 m from the ends (recomputed here from the runs), the pair's
+    difference is the methods' own (recomputed here), within the case's 1 % of the range, and the
+    figure and the section are written."""
+    from compare import report
+    run = Run(100.0, (-5.0, 5.0))
+    case = vehicle_case(irregularities=[REPORT_DIP], runs=[{"v": run.v, "positions": list(run.positions)}],
+                        tolerances={"contact_force": 0.01}, numerics={"fem": {"estimate": False}})
+    metrics = report.case_report(case, tmp_path)
+    entry = metrics["vehicle"]["runs"][0]
+    traces = {m: methods.run(case, m, run, FAST[m]).vehicle for m in VEHICLE_METHODS}
+    for name, trace in traces.items():
+        keep = np.abs(trace.x) < 30.0 - 20.0
+        assert entry["methods"][name]["peak_force"] == pytest.approx(trace.contact_force[keep].max(), rel=1e-12)
+        assert entry["methods"][name]["min_force"] == pytest.approx(trace.contact_force[keep].min(), rel=1e-12)
+    pair = entry["pairs"]["global-modes vs fem"]
+    assert pair["worst_force_rel"] == pytest.approx(
+        force_agreement(traces["global-modes"], traces["fem"], (-30.0, 30.0), 20.0), rel=1e-9)
+    assert pair["worst_force_rel"] < 1e-2 and pair["verdict"] == "pass"
+    text = (tmp_path / "report.md").read_text()
+    assert "## The vehicle: contact force and body acceleration" in text
+    assert (tmp_path / "contact_force_v100.png").stat().st_size > 10_000
 
 
 ESTIMATE_TRACK = ((15.0, 20e6), (15.0, 40e6))
