@@ -88,6 +88,8 @@ def from_dict(data: dict, default_name: str = "case") -> Case:
                 irregularities=_irregularities(data.get("irregularity", []), vehicle))
     _check_positions(case)
     _check_irregularities(case)
+    if "tracks" in case.extra.get("sweep", {}) and vehicle is None:
+        raise CaseError("sweep.tracks: a vehicle sweep's tracks need a [vehicle] to cross them")
     if case.load is not None and case.load.entry == "steady":
         check_steady_entry(case, case.load.v)
     if "steady_entry" in case.extra:
@@ -303,7 +305,7 @@ DEFAULT_JUNCTION = 10.0  # m either side of a stiffness change: a train sweep's 
 
 def _sweep(sw) -> dict:
     _table(sw, "sweep")
-    _keys(sw, {"v_min", "v_max", "count", "exclude", "trains", "junction"}, "sweep")
+    _keys(sw, {"v_min", "v_max", "count", "exclude", "trains", "junction", "tracks"}, "sweep")
     v_min, v_max = _number(sw, "v_min", "sweep"), _number(sw, "v_max", "sweep")
     if v_max <= v_min:
         raise CaseError(f"sweep.v_max: must exceed v_min = {v_min}, got {v_max}")
@@ -323,6 +325,13 @@ def _sweep(sw) -> dict:
         out["junction"] = _number(sw, "junction", "sweep") if "junction" in sw else DEFAULT_JUNCTION
     elif "junction" in sw:
         raise CaseError("sweep.junction: applies to a train sweep (give trains)")
+    if "tracks" in sw:  # a vehicle sweep's other tracks: cases (bundled names or paths) lending theirs
+        names = _list(sw["tracks"], "sweep.tracks")
+        for i, name in enumerate(names):
+            if not isinstance(name, str):
+                raise CaseError(f"sweep.tracks[{i}]: must name a case, got {name!r}")
+            _resolve(name)  # a name that is neither bundled nor a file is refused here
+        out["tracks"] = list(names)
     return out
 
 

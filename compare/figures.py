@@ -248,3 +248,22 @@ def contact_forces(path, v, traces, weight, interfaces, irregularities, ends, ex
     top.set_title(f"Vehicle crossing the transition, v = {v:g} m/s", fontsize=9)
     top.legend(fontsize=8, ncol=3)
     return _save(fig, path)
+
+
+def vehicle_sweep(path, case, rows, names, weight):
+    """Peak and minimum contact force over the weight against speed, one curve per track."""
+    v = [r["v"] for r in rows]
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    for name in names:
+        top.plot(v, [r["tracks"][name]["peak_force"] / weight for r in rows], marker=".", label=name)
+        bottom.plot(v, [r["tracks"][name]["min_force"] / weight for r in rows], marker=".", label=name)
+    bottom.axhline(0.0, color="0.4", lw=0.8, ls="--")
+    # above a track's critical velocity an unstable wheel's force grows by orders of magnitude
+    top.set_yscale("log")
+    bottom.set_yscale("symlog", linthresh=1.0)
+    top.set_ylabel("peak contact force / W")
+    bottom.set_ylabel("min contact force / W")
+    bottom.set_xlabel("v (m/s)")
+    top.set_title(f"{case.name}: the vehicle's contact force against speed", fontsize=9)
+    top.legend(fontsize=7, ncol=2)
+    return _save(fig, path)

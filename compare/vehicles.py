@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from cases.load import DEFAULT_SWEEP_EXCLUDE
+from cases.vehicle import lost_intervals
 
 from . import figures
 from .metrics import verdict
@@ -35,18 +36,23 @@ def away_from_ends(trace, ends, exclude: float) -> np.ndarray:
 
 def summary(trace, weight: float, ends, exclude: float = DEFAULT_SWEEP_EXCLUDE) -> dict:
     """Peak and minimum contact force (N) and where (m from the first change), the dynamic
-    amplification (peak / weight), the peak |body acceleration| (m/s^2), over the samples more
-    than ``exclude`` m from the ends; the ends' own peak force; the intervals without contact."""
+    amplification (peak / weight), the peak |body acceleration| (m/s^2), the intervals without
+    contact (s) and their total, over the samples more than ``exclude`` m from the ends; the
+    ends' own peak force and whether contact is lost there."""
     keep = away_from_ends(trace, ends, exclude)
     if not keep.any():
         keep = np.ones(trace.t.size, bool)
     F, x = trace.contact_force[keep], trace.x[keep]
     i, j = int(np.argmax(F)), int(np.argmin(F))
-    lost = trace.contact_lost
+    # the window is one run of samples (the contact moves monotonically), so its intervals are
+    # the trace's own, cut at the window's edges
+    lost = lost_intervals(trace.t[keep], F)
+    ends_only = ~keep
     return {"peak_force": float(F[i]), "peak_force_at": float(x[i]), "min_force": float(F[j]),
             "min_force_at": float(x[j]), "dynamic_amplification": float(F[i] / weight),
             "peak_body_acceleration": float(np.abs(trace.body_acceleration[keep]).max()),
-            "end_peak_force": float(trace.contact_force[~keep].max()) if (~keep).any() else None,
+            "end_peak_force": float(trace.contact_force[ends_only].max()) if ends_only.any() else None,
+            "end_contact_lost": bool((trace.contact_force[ends_only] <= 0.0).any()),
             "exclude": float(exclude), "contact_lost": lost,
             "time_without_contact": float(sum(b - a for a, b in lost))}
 
@@ -57,7 +63,8 @@ def describe(s: dict) -> str:
             f"{s['peak_force_at']:g} m, amplification {s['dynamic_amplification']:.3f}), body "
             f"{s['peak_body_acceleration']:.3g} m/s^2, more than {s['exclude']:g} m from the ends")
     if s["end_peak_force"] is not None:
-        text += f"; at the ends up to {s['end_peak_force'] / 1e3:.1f} kN"
+        text += f"; at the ends up to {s['end_peak_force'] / 1e3:.1f} kN" + \
+            (", contact lost there" if s["end_contact_lost"] else "")
     if s["contact_lost"]:
         text += (f"; contact lost {len(s['contact_lost'])} times, {s['time_without_contact'] * 1e3:.2f} ms "
                  "in all")

@@ -88,3 +88,64 @@ def test_sweep_section_validation():
     d["sweep"] = {"v_min": 1.0, "v_max": 2.0, "count": 1}
     with pytest.raises(cases.CaseError, match="sweep.count"):
         cases.from_dict(d)
+
+
+def test_a_vehicle_sweep_keeps_each_tracks_contact_force_as_the_fe_carries_it(tmp_path):
+    """A vehicle sweep over its own short track (with a dip) and a lent copy without the dip: at
+    each speed the sweep's peak and minimum contact force on its own track agree with an FE run
+    of the vehicle within 1 % of the force's range, the lent copy is found as the track without
+    the irregularities."""
+    from compare.sweep import vehicles as vehicle_sweep
+    track = tmp_path / "plain.toml"
+    track.write_text(SHORT_TRACK)
+    case_file = tmp_path / "dipped.toml"
+    case_file.write_text(SHORT_TRACK.replace('name = "plain"', 'name = "dipped"') + VEHICLE_SWEEP.format(track=track))
+    rows = sweep.run_sweep(str(case_file), tmp_path / "out", workers=1)
+    found = vehicle_sweep.write_outputs(cases.load(str(case_file)), rows, tmp_path / "out")
+    assert [r["v"] for r in rows] == [80.0, 120.0]
+    assert found["irregularities"]["without"] == "plain"
+    for row in rows:
+        check = vehicle_sweep.spot_check(str(case_file), row)
+        assert check["peak"] < 1e-2 and check["min"] < 1e-2
+    assert (tmp_path / "out" / "dipped" / "sweep.png").stat().st_size > 10_000
+
+
+SHORT_TRACK = """
+name = "plain"
+[beam]
+E = 210e9
+I = 6110e-8
+mu = 119.87
+[[foundation]]
+length = 30.0
+k = 20e6
+[[foundation]]
+length = 30.0
+k = 40e6
+[supports]
+left = "pinned"
+right = "pinned"
+"""
+
+VEHICLE_SWEEP = """
+[load]
+v = 100.0
+[vehicle]
+kind = "oscillator"
+m_wheel = 1800.0
+m_body = 15203.0
+k_suspension = 6.0e5
+c_suspension = 3.0e4
+k_contact = 2.0e9
+[[irregularity]]
+kind = "cosine_dip"
+position = 2.0
+length = 4.0
+depth = 0.002
+[sweep]
+v_min = 80.0
+v_max = 120.0
+count = 2
+exclude = 20.0
+tracks = ["{track}"]
+"""

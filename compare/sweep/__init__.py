@@ -23,7 +23,7 @@ from .. import methods
 from ..metrics import resample
 from ..io import write_atomic, write_json
 from ..progress import Progress
-from . import execute, persist, trains
+from . import execute, persist, trains, vehicles
 from .compute import DX, DX_LOAD, KEYS, grid, maxima, point, regions, travel_times, velocities
 from .findings import conclusions, findings, local_maxima
 from .persist import write_outputs
@@ -33,6 +33,10 @@ __all__ = ["DX", "DX_LOAD", "KEYS", "conclusions", "findings", "local_maxima", "
 # The sweep's own maxima come from step-propagated global modes (compute.py); every other
 # method that solves the same finite beam checks them at a few velocities.
 REFERENCE = "global-modes"
+
+
+def _vehicle(case) -> bool:
+    return case.load is not None and case.load.vehicle is not None
 
 
 def spot_methods() -> list[str]:
@@ -51,7 +55,7 @@ def run_sweep(case_ref: str, out: Path, workers: int = 2, scheduler: str | None 
     if limit is not None:
         todo = todo[:limit]
     bar = Progress(len(todo), stream)
-    compute = trains.point if case.extra["sweep"].get("trains") else point
+    compute = vehicles.point if _vehicle(case) else trains.point if case.extra["sweep"].get("trains") else point
     finished = execute.rows(compute, case_ref, todo, workers, scheduler)
     try:
         with open(log, "a") as fh:
@@ -99,12 +103,21 @@ def train_spot_check(case_ref: str, row: dict, name: str) -> dict:
 
 def main(names, out, workers=2, scheduler=None, spots=3) -> int:
     t0 = time.perf_counter()
-    summary, train_text = [], []
+    summary, other_text = [], []
     for ref in names:
         case = load(ref)
         t1 = time.perf_counter()
         rows = run_sweep(ref, out, workers, scheduler)
         elapsed = time.perf_counter() - t1
+        if _vehicle(case):
+            found = vehicles.write_outputs(case, rows, out)
+            own = [r for r in rows if r["tracks"][case.name]["peak_force"] ==
+                   found["tracks"][case.name]["peak_force_max"]]
+            checks = [vehicles.spot_check(ref, own[0])] if spots and own else []
+            found["spot_checks"] = checks
+            write_json(Path(out) / case.name / "findings.json", found)
+            other_text += vehicles.conclusions(case, found, elapsed, checks) + [""]
+            continue
         if case.extra["sweep"].get("trains"):
             found = trains.write_outputs(case, rows, out)
             first = case.extra["sweep"]["trains"][0]
@@ -112,7 +125,7 @@ def main(names, out, workers=2, scheduler=None, spots=3) -> int:
             checks = [train_spot_check(ref, next(r for r in rows if r["v"] == at), first)] if spots else []
             found["spot_checks"] = checks
             write_json(Path(out) / case.name / "findings.json", found)
-            train_text += trains.conclusions(case, found, elapsed) + [""] + [
+            other_text += trains.conclusions(case, found, elapsed) + [""] + [
                 f"Spot check: FE envelope of {c['train']} at {c['v']:.1f} m/s against the sweep's maxima: "
                 f"{c['fem']:.2e} of the largest." for c in checks] + [""]
             continue
@@ -123,7 +136,7 @@ def main(names, out, workers=2, scheduler=None, spots=3) -> int:
         checks = [spot_check(ref, v, by_v[v]) for v in chosen]
         write_outputs(case, rows, out, checks)
         summary.append((case, found, checks, elapsed))
-    text = (conclusions(summary) if summary else "") + ("\n".join(train_text) + "\n" if train_text else "")
+    text = (conclusions(summary) if summary else "") + ("\n".join(other_text) + "\n" if other_text else "")
     write_atomic(Path(out) / "sweep_report.md", text)
     print(text)
     print(f"sweeps written to {out}/ in {time.perf_counter() - t0:.1f} s")
