@@ -73,6 +73,30 @@ def wheel_step(case: Case, dt: float, method: str) -> tuple[str, ...]:
     return ()
 
 
+# The contact's ringing may drift by at most this phase (rad) over a vehicle's passage in a
+# Newmark march (average acceleration: a period error of (omega dt)^2 / 12, so a drift of
+# omega T (omega dt)^2 / 12 over the passage T), omega the estimate of
+# cases.vehicle.contact_frequency (475 Hz on case study 2, where about 700 Hz rings: the true
+# drift is some 3 times the estimate). Measured with case study 2's vehicle, FE against global
+# modes: an estimated 0.020 rad (200 m/s, 200 m, h = 0.058 m) left 1.2e-2 of the force's range,
+# 0.006 rad (83.3 m/s, 80 m, h = 0.0625 m) 2.2e-3.
+RINGING_DRIFT = 0.01
+
+
+def ringing_drift(case: Case, v: float, dt: float, method: str) -> tuple[str, ...]:
+    """A Newmark march's phase drift of the contact's ringing over the passage."""
+    if case.load is None or case.load.vehicle is None:
+        return ()
+    from .vehicle import contact_frequency, passage_time
+    omega = contact_frequency(case)
+    drift = omega * passage_time(case, v) * (omega * dt) ** 2 / 12.0
+    if drift > RINGING_DRIFT * (1 + 1e-9):  # the FE's default step sits on the bound
+        return (f"{method}: dt = {dt:g} s lets the contact's {omega / (2 * math.pi):.4g} Hz ringing drift by "
+                f"{drift:.3g} rad over the {passage_time(case, v):.3g} s passage (at most {RINGING_DRIFT:g}: about "
+                f"0.5 % of the contact force's range); a step of {dt * math.sqrt(RINGING_DRIFT / drift):.3g} s keeps it",)
+    return ()
+
+
 def element_size(case: Case, v: float, h: float, method: str) -> tuple[str, ...]:
     lam = shortest_wavelength(case, v)
     if h > ELEMENT_FRACTION * lam:

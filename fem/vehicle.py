@@ -38,12 +38,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import cholesky_banded, lapack
+from scipy.linalg import blas, cholesky_banded, lapack
 
 from cases.vehicle import Profile
 
 from .assembly import to_banded
 from .newmark import Coefficients, _initial_acceleration
+
+# The upper band of the beam's matrices (Hermite elements: two DOFs a node, four an element).
+BAND = 3
 
 
 @dataclass(frozen=True)
@@ -144,7 +147,11 @@ class VehicleMarch:
         if self.C is not None:
             Keff = Keff + (1 + alpha) * co.a1 * self.C
         # factored once: every step and every element's contact columns reuse it
-        self.chol = cholesky_banded(to_banded(Keff), lower=False)
+        self.chol = cholesky_banded(to_banded(Keff, BAND), lower=False)
+        # M and C in the same banded storage: a step's products by BLAS's symmetric banded
+        # matrix-vector product (scipy.sparse's dispatch costs more than the product here)
+        self.M_band = np.asfortranarray(to_banded(self.M, BAND))
+        self.C_band = np.asfortranarray(to_banded(self.C, BAND)) if self.C is not None else None
         self.to_free = np.full(mesh.n_dofs, -1)
         self.to_free[sysm.free] = np.arange(sysm.free.size)
         self.columns = ContactColumns(self.chol, self.to_free, self.n)
@@ -158,6 +165,8 @@ class VehicleMarch:
         own = self.Mv.shape[0]
         self.Kv_inv = np.linalg.inv(co.a0 * self.Mv + (1 + alpha) * (self.Kv + co.a1 * self.Cv)) if own \
             else np.zeros((0, 0))
+        if not self.vehicle.rigid:
+            self.own_map = OwnStep.of(self, gamma)
 
     # -- geometry along the path -------------------------------------------------------
     def path(self, grid):
@@ -202,9 +211,9 @@ class VehicleMarch:
         cols = self.columns.of(int(e))
         y = cols @ N
         if a == 0.0:  # solve for u_(n+1) itself (fem.newmark's shortcut): one product fewer
-            rhs = self.M @ (co.a0 * u + co.a2 * vel + co.a3 * acc)
+            rhs = blas.dsbmv(BAND, 1.0, self.M_band, co.a0 * u + co.a2 * vel + co.a3 * acc)
             if self.C is not None:
-                rhs += self.C @ (co.a1 * u + co.a4 * vel + co.a5 * acc)
+                rhs += blas.dsbmv(BAND, 1.0, self.C_band, co.a1 * u + co.a4 * vel + co.a5 * acc)
             u_star, _ = lapack.dpbtrs(self.chol, rhs, lower=0)
             return u_star - u + self.W * y, y
         rhs = self.newmark.history(self.M, self.C, self.K, u, vel, acc, a)
@@ -212,21 +221,17 @@ class VehicleMarch:
         du, _ = lapack.dpbtrs(self.chol, rhs, lower=0)
         return du + (1 + a) * self.W * y, y
 
-    def spring(self, w_c: Affine, ridge: float, own, increment_old: float):
-        """dF of a contact spring, and the vehicle's coordinates at the step's end."""
-        y, yv, ya = own
-        a = self.alpha
-        rhs = self.newmark.history(self.Mv, self.Cv, self.Kv, y, yv, ya, a)
-        rhs[-1] += a * increment_old  # the wheel's load -dF, weighted: -(1 + a) dF' + a dF
-        dy_free = self.Kv_inv @ rhs
-        dy_sens = -(1 + a) * self.Kv_inv[:, -1]
-        gap = Affine(y[-1] + dy_free[-1], dy_sens[-1]) - w_c - ridge
+    def spring(self, w_c: Affine, ridge: float, own: np.ndarray, increment_old: float):
+        """dF of a contact spring, and the vehicle's state (z, z', z'') at the step's end."""
+        step = self.own_map
+        known = step.transition @ own + step.previous * increment_old
+        wheel = step.wheel
+        gap = Affine(known[wheel], step.response[wheel]) - w_c - ridge
         k_c = self.vehicle.k_contact
         increment = k_c * gap.a / (1.0 - k_c * gap.b)
         if self.vehicle.unilateral and self.W + increment < 0.0:
             increment = -self.W
-        y_new = y + dy_free + increment * dy_sens
-        return increment, y_new[-1], y_new
+        return increment, known + step.response * increment
 
     def rigid(self, beam: dict, ridge, own, previous: tuple):
         """dF of a rigid contact (the wheel on the beam's contact point) and the body: (dF, z_w,
@@ -239,7 +244,7 @@ class VehicleMarch:
         increment_old, suspension_old, pull_old = previous
         suspension, pull, body = Affine(0.0), Affine(0.0), None
         if self.Mv.shape[0]:  # the body's HHT step, the wheel's motion its base
-            y, yv, ya = own
+            y, yv, ya = own[0:1], own[1:2], own[2:3]
             k_s, c_s = self.vehicle.k_suspension, self.vehicle.c_suspension
             history = self.newmark.history(self.Mv, self.Cv, self.Kv, y, yv, ya, a)[0]
             pull = k_s * z + c_s * z_dot
@@ -252,6 +257,35 @@ class VehicleMarch:
         increment = balance.a / (1.0 - balance.b)
         y_new = np.zeros(0) if body is None else np.array([body.at(increment)])
         return increment, z.at(increment), y_new, suspension.at(increment), pull.at(increment)
+
+
+@dataclass(frozen=True)
+class OwnStep:
+    """The vehicle's own HHT step (body and wheel on a contact spring) as one linear map of its
+    state s = (z, z', z''): s_(n+1) = transition s_n + previous dF_n + response dF_(n+1), the
+    wheel's load -dF weighted -(1 + alpha) dF_(n+1) + alpha dF_n like every force. The map is
+    read off :meth:`of`'s explicit step applied to unit states, so it is that step exactly."""
+
+    transition: np.ndarray  # (3n, 3n)
+    previous: np.ndarray  # (3n,)
+    response: np.ndarray  # (3n,)
+    wheel: int  # the wheel's displacement in s
+
+    @classmethod
+    def of(cls, run: "VehicleMarch", gamma: float) -> "OwnStep":
+        n, a, dt = run.Mv.shape[0], run.alpha, run.dt
+
+        def step(state, increment_old, increment):
+            y, yv, ya = state[:n], state[n:2 * n], state[2 * n:]
+            rhs = run.newmark.history(run.Mv, run.Cv, run.Kv, y, yv, ya, a)
+            rhs[-1] += a * increment_old
+            y_new = y + run.Kv_inv @ rhs - (1 + a) * increment * run.Kv_inv[:, -1]
+            ya_new = run.newmark.acceleration(y_new, y, yv, ya)
+            return np.concatenate([y_new, yv + dt * ((1 - gamma) * ya + gamma * ya_new), ya_new])
+
+        zero = np.zeros(3 * n)
+        transition = np.column_stack([step(e, 0.0, 0.0) for e in np.eye(3 * n)])
+        return cls(transition, step(zero, 1.0, 0.0), step(zero, 0.0, 1.0), n - 1)
 
 
 def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observers, beta: float, gamma: float,
@@ -268,7 +302,7 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
     acc, increment = run.start(int(e_all[0]), shape[0][0])
     u, vel = np.zeros(run.n), np.zeros(run.n)
     own_n = run.Mv.shape[0]
-    own = (np.full(own_n, ridge[0][0]), np.zeros(own_n), np.zeros(own_n))
+    own = np.concatenate([np.full(own_n, ridge[0][0]), np.zeros(2 * own_n)])  # (z, z', z'')
     suspension = pull = 0.0
     history = np.zeros((steps + 1, 4))  # F, z_w, z_b, z_b''
     history[0] = (W + increment, ridge[0][0], ridge[0][0], -increment / vehicle.m_wheel if vehicle.kind == "mass" else 0.0)
@@ -283,7 +317,8 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
         gain = (1 + a) * y[at]  # d(du)/d(dF) at the element's DOFs
         w_c = Affine(N @ (u_loc + du_loc), N @ gain)
         if not vehicle.rigid:
-            increment_new, wheel, y_new = run.spring(w_c, ridge[0][k + 1], own, increment)
+            increment_new, own = run.spring(w_c, ridge[0][k + 1], own, increment)
+            wheel = own[own_n - 1]
         else:
             a_star = co.a0 * du_loc - co.a2 * v_loc - co.a3 * a_loc
             v_star = v_loc + dt * ((1 - gamma) * a_loc + gamma * a_star)
@@ -295,20 +330,20 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
                     "w_ddot": Affine(N @ a_star, co.a0 * (N @ gain))}
             increment_new, wheel, y_new, suspension, pull = run.rigid(
                 beam, (ridge[0][k + 1], ridge[1][k + 1], ridge[2][k + 1]), own, (increment, suspension, pull))
+            if own_n:
+                y0, yv0, ya0 = own[:own_n], own[own_n:2 * own_n], own[2 * own_n:]
+                ya_new = newmark.acceleration(y_new, y0, yv0, ya0)
+                own = np.concatenate([y_new, yv0 + dt * ((1 - gamma) * ya0 + gamma * ya_new), ya_new])
         increment = increment_new
         u_new = u + du_star + ((1 + a) * increment) * y
         a_new = newmark.acceleration(u_new, u, vel, acc)
         v_new = vel + dt * ((1 - gamma) * acc + gamma * a_new)
-        if own_n:
-            y0, yv0, ya0 = own
-            ya_new = newmark.acceleration(y_new, y0, yv0, ya0)
-            own = (y_new, yv0 + dt * ((1 - gamma) * ya0 + gamma * ya_new), ya_new)
         for obs in observers:
             obs.step((k + 1) * dt, dt, u, vel, u_new, v_new)
         u, vel, acc = u_new, v_new, a_new
         if vehicle.kind == "mass":
             body_z, body_a = wheel, -increment / vehicle.m_wheel
         else:
-            body_z, body_a = own[0][0], own[2][0]
+            body_z, body_a = own[0], own[2 * own_n]
         history[k + 1] = (W + increment, wheel, body_z, body_a)
     return VehicleHistory(grid, x, history[:, 0], history[:, 1], history[:, 2], history[:, 3], steps)

@@ -415,8 +415,9 @@ def test_global_modes_and_fem_carry_a_drawn_oscillator_alike(k0, ratio, v, m_whe
 
     Not yet within 1 % outside that domain (issue 16 is open on it): a 500 kg wheel on 2.5e9 N/m
     over 1e7 / 3.1e7 N/m^2 at 60 m/s had the global modes at their default 50 modes 1.24 % off a
-    converged run (200 modes: 0.24 %) and the FE 1.37 % (h = 0.03125 m: 0.84 %); at 40 m/s on
-    5e8 N/m the FE's default h = 0.125 m left 4.1 % (0.0625 m: 0.16 %)."""
+    converged run (200 modes: 0.24 %) and the FE 1.37 % (h = 0.03125 m: 0.84 %). At 40 m/s on
+    5e8 N/m the FE's h = 0.125 m left 4.1 % (0.0625 m: 0.16 %): its mesh now follows the
+    element-passing frequency (fem.solve.PASSING_RATIO), 0.07 m there."""
     k_s = m_body * (2 * np.pi * body_hz) ** 2
     vehicle = {"kind": "oscillator", "m_wheel": m_wheel, "m_body": m_body, "k_suspension": k_s,
                "c_suspension": 2 * zeta * math.sqrt(k_s * m_body), "k_contact": k_contact}
@@ -425,6 +426,22 @@ def test_global_modes_and_fem_carry_a_drawn_oscillator_alike(k0, ratio, v, m_whe
     modes = methods.run(case, "global-modes", run)
     fe = methods.run(case, "fem", run, FAST["fem"] | {"dt": 2.5e-6, "element_size": 0.0625})
     assert force_agreement(modes.vehicle, fe.vehicle, (-10.0, 10.0), 1.0) < 1e-2
+
+
+@pytest.mark.xdist_group("vehicle-case-study-2")  # a minute of FE each: one worker, beside the rest
+@pytest.mark.parametrize("v", (200.0, 500.0))
+def test_on_case_study_2_global_modes_and_fem_carry_the_vehicle_alike(v):
+    """Case study 2 with its vehicle, both methods at their defaults: the contact force within 1 %
+    of its range more than 20 m from the supports (the report's and the sweeps' margin; the
+    pinned ends' spike, several times the weight in the last half metre, is not the track). The
+    FE's defaults are what make it so: at h = 0.125 m and dt = 3.35e-6 s it was 9.2e-3 / 1.3e-3
+    off at 200 / 500 m/s, but 2.7e-2 at 300 km/h (the element-passing frequency 1.4 times the
+    contact's ringing, and the ringing drifting in phase over the 2.4 s passage)."""
+    case = cases.load("vehicle_case_study_2")
+    run = Run(v, (0.0,))
+    modes = methods.run(case, "global-modes", run)
+    fe = methods.run(case, "fem", run, FAST["fem"])
+    assert force_agreement(modes.vehicle, fe.vehicle, (-100.0, 100.0), 20.0) < 1e-2
 
 
 REPORT_DIP = {"kind": "cosine_dip", "position": 2.0, "length": 4.0, "depth": 0.002}
