@@ -69,6 +69,27 @@ def test_the_cli_refuses_a_bad_vehicle_in_one_line_with_exit_2(tmp_path, capsys)
     assert len(err) == 1 and "vehicle.m_wheel" in err[0] and "-1800" in err[0]
 
 
+@pytest.mark.parametrize("tracks,message", [([3], r"sweep.tracks\[0\]: must name a case, got 3"),
+                                            (["no_such_track"], r"case: 'no_such_track' is neither a file nor"),
+                                            ("case_study_2", r"sweep.tracks: must be a list")])
+def test_a_vehicle_sweeps_bad_tracks_are_refused_by_name(tracks, message):
+    d = case_dict(SHORT)
+    del d["load"]["P"]
+    d["vehicle"] = dict(OSCILLATOR)
+    d["sweep"] = {"v_min": 50.0, "v_max": 100.0, "count": 2, "tracks": tracks}
+    with pytest.raises(CaseError, match=message):
+        cases.from_dict(d)
+
+
+def test_tracks_without_a_vehicle_and_a_negative_contact_force_tolerance_are_refused():
+    d = case_dict(SHORT, sweep={"v_min": 50.0, "v_max": 100.0, "count": 2, "tracks": ["case_study_2"]})
+    with pytest.raises(CaseError, match="sweep.tracks: a vehicle sweep's tracks need a \\[vehicle\\]"):
+        cases.from_dict(d)
+    d = case_dict(SHORT, tolerances={"contact_force": -0.01})
+    with pytest.raises(CaseError, match=r"tolerances.contact_force.*-0.01"):
+        cases.from_dict(d)
+
+
 def test_a_force_and_a_vehicle_together_are_refused():
     d = case_dict(SHORT)
     d["vehicle"] = dict(OSCILLATOR)
