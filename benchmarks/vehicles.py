@@ -11,11 +11,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
 
-import numpy as np  # noqa: E402
-
 import cases  # noqa: E402
 from compare import methods, vehicles  # noqa: E402
-from compare.metrics import resample  # noqa: E402
 
 SPEED = 83.33  # 300 km/h
 
@@ -34,9 +31,7 @@ def main():
         traces[name] = result.vehicle
     if len(traces) == 2:
         (a, ta), (b, tb) = traces.items()
-        inside = vehicles.away_from_ends(ta, ends, vehicles.DEFAULT_SWEEP_EXCLUDE)
-        fb = resample(tb.t, tb.contact_force, ta.t)
-        diff = np.abs(fb - ta.contact_force)[inside].max() / np.ptp(ta.contact_force[inside])
+        diff = vehicles.force_difference(ta, tb, ends)
         print(f"{a} vs {b}: contact force within {diff:.2e} of its range (> 20 m from the ends)")
     print("targets: each method under 5 s")
 
