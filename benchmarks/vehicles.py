@@ -3,7 +3,8 @@
 Prints each method's run time at its defaults (modes and steps, or mesh and step, included),
 its steps, and the contact force's extremes more than 20 m from the ends; then the difference
 between the two methods' contact forces there, as a fraction of its range. Targets: each method
-under 5 s on this machine.
+under 5 s on this machine. ``python benchmarks/vehicles.py [METHOD...]`` (default both; the FE
+at its default mesh and step takes about half an hour).
 """
 import sys
 import time
@@ -27,7 +28,9 @@ def main():
         elapsed = time.perf_counter() - t0
         ends = (case.from_left(0.0), case.from_left(case.length))
         summary = vehicles.summary(result.vehicle, case.load.vehicle.weight, ends)
-        print(f"{name}: {elapsed:.1f} s (dt {result.numerics['dt']:.3g} s); {vehicles.describe(summary)}")
+        sizes = ", ".join(f"{key} {result.numerics[key]}" for key in ("steps", "modes", "dofs", "element_size")
+                          if key in result.numerics)
+        print(f"{name}: {elapsed:.1f} s (dt {result.numerics['dt']:.3g} s, {sizes}); {vehicles.describe(summary)}")
         traces[name] = result.vehicle
     if len(traces) == 2:
         (a, ta), (b, tb) = traces.items()
