@@ -97,6 +97,28 @@ def ringing_drift(case: Case, v: float, dt: float, method: str) -> tuple[str, ..
     return ()
 
 
+# A vehicle's contact crossing the elements of a mesh forces its ringing at the element-passing
+# frequency v / h, which must stay above PASSING_RATIO f_c (f_c the estimate of
+# cases.vehicle.contact_frequency). Measured, FE against global modes: a 500 kg wheel on 5e8 N/m
+# at 40 m/s (f_c 189 Hz) 4.1 % of the force's range off at v / h = 1.7 f_c, 0.16 % at 3.4 f_c;
+# case study 2's vehicle at 83.3 m/s on 40 m + 40 m (f_c 475 Hz) 1.8 % at 1.4 f_c, 0.22 % at
+# 2.8 f_c (with a step that keeps the ringing's drift small).
+PASSING_RATIO = 3.0
+
+
+def element_passing(case: Case, v: float, h: float, method: str) -> tuple[str, ...]:
+    """A mesh whose element-passing frequency v / h lies too near a vehicle's ringing."""
+    if case.load is None or case.load.vehicle is None or v == 0:
+        return ()
+    from .vehicle import contact_frequency
+    f_c = contact_frequency(case) / (2 * math.pi)
+    if v / h < PASSING_RATIO * f_c * (1 - 1e-9):  # the FE's default sits on the bound at the slowest run
+        return (f"{method}: elements of {h:.3g} m are crossed at {v / h:.4g} Hz, below {PASSING_RATIO:g} times the "
+                f"contact's {f_c:.4g} Hz ringing: the contact force may be off by percents (elements of "
+                f"{v / (PASSING_RATIO * f_c):.3g} m keep it)",)
+    return ()
+
+
 def element_size(case: Case, v: float, h: float, method: str) -> tuple[str, ...]:
     lam = shortest_wavelength(case, v)
     if h > ELEMENT_FRACTION * lam:

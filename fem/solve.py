@@ -78,23 +78,20 @@ def _case_speed(case: Case) -> float:
 # case study 2's tracks shortened to 30 m + 30 m with its vehicle at 83.3 m/s (dt = 5e-6 s): the
 # contact force 16.5 % of its range off the global modes at h = 0.25 m, 1.5 % at 0.125 m.
 VEHICLE_ELEMENT_SIZE = 0.125
-# ... and the crossing is a forcing at the element-passing frequency v / h, which must stay well
-# above the contact's ringing f_c: v / h >= PASSING_RATIO f_c. Measured against global modes: a
-# 500 kg wheel on 5e8 N/m at 40 m/s (f_c 189 Hz) 4.1 % of the force's range off at v / h = 1.7
-# f_c, 0.16 % at 3.4 f_c; case study 2's vehicle at 83.3 m/s on 40 m + 40 m (f_c 475 Hz) 1.8 %
-# at 1.4 f_c, 0.22 % at 2.8 f_c (with the step of the ringing's drift below).
-PASSING_RATIO = 3.0
+# ... and the crossing excites the ringing at the element-passing frequency: the mesh keeps
+# v / h >= cases.resolution.PASSING_RATIO f_c at the case's slowest run (warned below it).
 
 
 def default_element_size(case: Case) -> float:
     """20 elements per shortest relevant wavelength at the case's highest speed, at most 0.25 m
-    (under a vehicle at most 0.125 m, and v / (PASSING_RATIO f_c) at its slowest moving run);
+    (under a vehicle at most 0.125 m, and v / (resolution.PASSING_RATIO f_c) at its slowest
+    moving run);
     one mesh for every run of a case, so their snapshots share x."""
     wavelength = 2 * np.pi / load_wavenumber(case, _case_speed(case))
     largest = MAX_ELEMENT_SIZE
     if case.load is not None and case.load.vehicle is not None:
         speeds = [v for v in [case.load.v] + [r.v for r in case.runs] if v > 0]
-        passing = min(speeds) / (PASSING_RATIO * contact_frequency(case) / (2 * np.pi)) if speeds else np.inf
+        passing = min(speeds) / (resolution.PASSING_RATIO * contact_frequency(case) / (2 * np.pi)) if speeds else np.inf
         largest = min(VEHICLE_ELEMENT_SIZE, passing)
     return float(min(largest, wavelength / ELEMENTS_PER_WAVELENGTH))
 
@@ -288,7 +285,8 @@ class FiniteElements(Method):
         w, slopes, steps, history = _march(s, case, run.v, s.dt, times)
         change = _own_estimate(s, case, run.v, times, w) if s.options["estimate"] else None
         warned = resolution.element_size(case, run.v, float(s.mesh.h.max()), METHOD) + \
-            resolution.time_step(case, run.v, s.dt, METHOD) + resolution.ringing_drift(case, run.v, s.dt, METHOD)
+            resolution.time_step(case, run.v, s.dt, METHOD) + resolution.ringing_drift(case, run.v, s.dt, METHOD) + \
+            resolution.element_passing(case, run.v, float(s.mesh.h.max()), METHOD)
         trace = None if history is None else Trace.from_steps(
             case, run.v, history.t, history.force, history.wheel, history.body, history.body_acceleration,
             options["sample"])

@@ -90,6 +90,32 @@ def test_tracks_without_a_vehicle_and_a_negative_contact_force_tolerance_are_ref
         cases.from_dict(d)
 
 
+def test_an_fe_run_slower_than_its_mesh_was_made_for_warns_of_the_element_passing():
+    """The FE's mesh follows the slowest run (v / h >= 3 f_c); a run below it (here a run at 40
+    m/s on the mesh of case study 2's 83.3 m/s) is warned and the warning recorded."""
+    from cases import resolution
+    from cases.vehicle import contact_frequency
+    from fem.solve import default_element_size
+    case = cases.load("vehicle_case_study_2")
+    h = default_element_size(case)
+    f_c = contact_frequency(case) / (2 * math.pi)
+    assert h == pytest.approx(83.33 / (3 * f_c))
+    assert resolution.element_passing(case, 83.33, h, "fem") == ()
+    (text,) = resolution.element_passing(case, 40.0, h, "fem")
+    assert "crossed at" in text and f"{40.0 / h:.4g} Hz" in text
+
+
+def test_the_cli_refuses_a_bad_sweep_track_in_one_line_with_exit_2(tmp_path, capsys):
+    from importlib import resources
+    from compare.cli import main
+    text = (resources.files("cases") / "sweep_vehicle_case_study_2.toml").read_text()
+    bad = tmp_path / "bad_tracks.toml"
+    bad.write_text(text.replace('tracks = ["case_study_2",', 'tracks = ["no_such_track",'))
+    assert main(["sweep", str(bad), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no_such_track" in err[0]
+
+
 def test_a_force_and_a_vehicle_together_are_refused():
     d = case_dict(SHORT)
     d["vehicle"] = dict(OSCILLATOR)
@@ -438,7 +464,7 @@ def test_global_modes_and_fem_carry_a_drawn_oscillator_alike(k0, ratio, v, m_whe
     over 1e7 / 3.1e7 N/m^2 at 60 m/s had the global modes at their default 50 modes 1.24 % off a
     converged run (200 modes: 0.24 %) and the FE 1.37 % (h = 0.03125 m: 0.84 %). At 40 m/s on
     5e8 N/m the FE's h = 0.125 m left 4.1 % (0.0625 m: 0.16 %): its mesh now follows the
-    element-passing frequency (fem.solve.PASSING_RATIO), 0.07 m there."""
+    element-passing frequency (cases.resolution.PASSING_RATIO), 0.07 m there."""
     k_s = m_body * (2 * np.pi * body_hz) ** 2
     vehicle = {"kind": "oscillator", "m_wheel": m_wheel, "m_body": m_body, "k_suspension": k_s,
                "c_suspension": 2 * zeta * math.sqrt(k_s * m_body), "k_contact": k_contact}
