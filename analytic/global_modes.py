@@ -363,7 +363,8 @@ class GlobalModes(Method):
     envelopes = True
     graded = True  # a staircase of uniform sub-segments (analytic.staircase), Richardson in its count
     theories = frozenset(THEORIES)  # Rayleigh and Timoshenko segments in analytic.theory_modes
-    options = (Option("modes", "int", None, MODES_DOC.format(factor=MODE_FACTOR), minimum=1), POINTS,
+    options = (Option("modes", "int", None, MODES_DOC.format(factor=MODE_FACTOR) + f"; under a vehicle "
+                      f"{vehicle_modes.VEHICLE_MODE_FACTOR} times that", minimum=1), POINTS,
                STATIC_CORRECTION,
                Option("period_samples", "int", envelope.SAMPLES_PER_PERIOD, "envelope samples per free-wave "
                       "period 2 pi / omega_c (HSLM-A1 on case study 2: 12 leave 2e-3 of the peak, 24 leave 2e-4)",
@@ -412,7 +413,11 @@ class GlobalModes(Method):
                         warnings=resolution.modes(case, run.v, count, case.length, METHOD) + warnings)
 
     def _solve_vehicle(self, case, run, options, times):
-        count = options["modes"] or default_modes(case, run.v)
+        default = vehicle_modes.default_count(case, default_modes(case, run.v))
+        count = options["modes"] or default
+        fewer = (f"{METHOD}: {count} modes under a vehicle, fewer than its default {default} "
+                 f"({vehicle_modes.VEHICLE_MODE_FACTOR} x the constant force's): the contact force converges "
+                 "in the modes like N^-2.5 and may be off by percents of its range",) if count < default else ()
         x = np.linspace(0.0, case.length, options["points"])
         t_end = passage_time(case, run.v)
         steps = vehicle_modes.default_steps(case, run.v) if options["dt"] is None else \
@@ -423,7 +428,7 @@ class GlobalModes(Method):
         return Solution(x=x, w=w, convergence=estimate, vehicle=trace,
                         numerics={"modes": count, "points": options["points"], "static_correction": True,
                                   "n_below_kmax": found.n_below_kmax, "sample": options["sample"], **numerics},
-                        warnings=resolution.modes(case, run.v, count, case.length, METHOD) +
+                        warnings=resolution.modes(case, run.v, count, case.length, METHOD) + fewer +
                         resolution.time_step(case, run.v, numerics["dt"], METHOD))
 
     def _envelope(self, case, v, options, t_first, t_last):

@@ -83,26 +83,44 @@ GREEN_BLOCK = 256
 def green_at_load(case: Case, x_load) -> np.ndarray:
     """G(x, x): the static deflection under a unit force at each x, at the force itself (the
     diagonal of :func:`green`, without the matrix: one basis evaluation per load)."""
+    return green_pairs(case, x_load, x_load)
+
+
+def green_pairs(case: Case, x_load, x) -> np.ndarray:
+    """G(x_i, x_load_i): the deflection at x[i] under a unit force at x_load[i], pair by pair
+    (the diagonal of :func:`green`, without the matrix: one basis evaluation per pair).
+
+    >>> from cases import load
+    >>> case = load("case_study_2")
+    >>> xl, x = np.array([90.0, 101.0]), np.array([95.0, 99.0])
+    >>> bool(np.allclose(green_pairs(case, xl, x), np.diagonal(green(case, xl, x)), rtol=1e-12, atol=0))
+    True
+    """
     x_load = np.atleast_1d(np.asarray(x_load, float))
+    x = np.broadcast_to(np.asarray(x, float), x_load.shape)
     if case.beam.theory == "timoshenko":
         out = np.empty(x_load.size)
         for lo in range(0, x_load.size, GREEN_BLOCK):
-            part = x_load[lo:lo + GREEN_BLOCK]
-            out[lo:lo + GREEN_BLOCK] = np.diagonal(theory_statics.green(case, part, part))
+            out[lo:lo + GREEN_BLOCK] = np.diagonal(theory_statics.green(case, x_load[lo:lo + GREEN_BLOCK],
+                                                                        x[lo:lo + GREEN_BLOCK]))
         return out
     p, seg, dg, u, lref = _node_solution(case, x_load)
     EI, edges = case.beam.EI, np.asarray(case.edges)
+    xseg = case.segments_at(x)
     out = np.zeros(x_load.size)
     for i, s in enumerate(case.foundation):
-        rows = np.flatnonzero(seg == i)
+        rows = np.flatnonzero(xseg == i)
         if rows.size == 0:
             continue
         l = edges[i + 1] - edges[i]
-        d = u[rows, 2 * i:2 * i + 4] * np.array([1.0, l / lref, 1.0, l / lref]) - dg[rows]
+        d = u[rows, 2 * i:2 * i + 4] * np.array([1.0, l / lref, 1.0, l / lref])
+        same = seg[rows] == i  # the force on this segment too: its infinite-beam part
+        d = d - np.where(same[:, None], dg[rows], 0.0)
         D, _ = segments.end_matrices(p[:, i])
         coef = np.linalg.solve(D[0], d.T).T  # (B, 4)
-        vals = segments.basis(p[:, i], np.clip((x_load[rows] - edges[i]) / l, 0.0, 1.0))[0]  # (4, B)
-        out[rows] = np.einsum("bi,ib->b", coef, vals) + infinite_green(EI, s.k, 0.0)
+        vals = segments.basis(p[:, i], np.clip((x[rows] - edges[i]) / l, 0.0, 1.0))[0]  # (4, B)
+        out[rows] = np.einsum("bi,ib->b", coef, vals) + \
+            np.where(same, infinite_green(EI, s.k, x[rows] - x_load[rows]), 0.0)
     return out
 
 

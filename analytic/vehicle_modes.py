@@ -33,16 +33,29 @@ solve_ivp on a rigid track; the mean: 0.46 %). A rigid contact holds the end val
 first order and dissipative, but stable, since the residual flexibility R > 0 acts like a spring
 in series (the mean, like the half-beams' linear junction forces, rings against the constraint:
 4e-3 against 3.7e-4). :func:`run` extrapolates from dt and 2 dt (Richardson).
+
+The vehicle's own coordinates march as modes beside the beam's (:class:`VehicleModes`: its rigid
+translation and its body on the suspension, each stepped exactly), so one state vector carries
+beam and vehicle, and w_c - z_w at a contact is one row product with it.
+
+A train of vehicles (``vehicle.offsets``, one vehicle per axle) has A contacts and A unknown
+increments per step. Each axle's weight is the leading axle's path delayed by its offset / v, and
+the contacts couple through the modes (the held increment at x_mid,c moves w at x_a) and through
+the residual flexibility R(x_a, x_c) = G(x_a, x_c) - sum_j phi_j(x_a) phi_j(x_c) / omega_j^2, so the
+conditions form the A x A system (flexibility + I / k_c) dF = gap, its inverse built per step
+before the march (:class:`Block`); an axle off the beam has dF = 0 and no weight. A unilateral
+train solves it again without the contacts that would pull (:func:`lift_off`).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from types import SimpleNamespace
 
 import numpy as np
 import scipy.linalg
 
 from cases import Case, default_step_bound
-from cases.vehicle import Profile, Trace, contact_frequency, passage_time
+from cases.vehicle import Profile, Trace, axle_windows, contact_frequency, passage_time
 
 from . import duhamel, modal, statics
 from .junction import StepOperators
@@ -55,11 +68,12 @@ STEP_BLOCK = 1024
 def line_shapes(modes: modal.ModeSet, x_first: float, dx: float, count: int) -> np.ndarray:
     """Mode shapes at the uniform grid x_first + b dx, b < count (from the left end): (N, count),
     as :meth:`modal.ModeSet.shapes` gives them (to 1.4e-9 of the terms' size:
-    :mod:`analytic.uniform_grid`), segment by segment along the grid."""
+    :mod:`analytic.uniform_grid`), segment by segment along the grid; 0 off the beam (a train's
+    axle before it enters or after it leaves: not clipped to the ends, which would shift the
+    uniform grid of the points on the beam)."""
     x = x_first + dx * np.arange(count)
     lo, hi = modes.segments[0].x0, modes.segments[-1].x1
     tol = 1e-12 * (hi - lo)
-    x = np.clip(x, lo - tol, hi + tol)
     out = np.zeros((modes.count, count))
     for i, seg in enumerate(modes.segments):
         last = i == len(modes.segments) - 1
@@ -73,28 +87,76 @@ def line_shapes(modes: modal.ModeSet, x_first: float, dx: float, count: int) -> 
 
 
 @dataclass(frozen=True)
-class VehicleStep:
-    """The vehicle's exact one-step map under a force increment held over the step: its state
-    y = (z, z') goes to ``transition`` y + ``response`` dF (dF acting upward on the wheel)."""
+class VehicleModes:
+    """The vehicle's own free modes (without the contact), so that its coordinates march with the
+    beam's as more modes: its M, C, K (cases.vehicle) have the rigid translation (omega = 0) and,
+    for an oscillator, the body on its suspension over the wheel, in closed form:
 
-    transition: np.ndarray  # (2n, 2n)
-    response: np.ndarray  # (2n,)
-    rates: np.ndarray  # (2n, 2n): y' = rates y + forcing dF
-    forcing: np.ndarray  # (2n,)
+        psi_rigid = (1, 1) / sqrt(m_b + m_w),   omega^2 = 0,
+        psi_relative = (m_w, -m_b) / sqrt(m_b m_w (m_b + m_w)),
+        omega^2 = k_s (m_b + m_w) / (m_b m_w),   2 a = c_s (m_b + m_w) / (m_b m_w),
+
+    mass-normalised (psi^T M psi = 1; C and K are both multiples of the same coupling matrix, so
+    the damping is classical). The contact force F acts on the wheel: dF pushes it up, so mode
+    m feels -psi_wheel,m dF. A moving mass has the rigid mode alone, psi = 1 / sqrt(m_w).
+
+    >>> from cases.vehicle import Vehicle
+    >>> car = VehicleModes.of(Vehicle(kind="oscillator", m_wheel=1800.0, m_body=15203.0,
+    ...                               k_suspension=6e5, c_suspension=3e4))
+    >>> import numpy as np
+    >>> M, C, K = car.vehicle.matrices()
+    >>> bool(np.allclose(car.shapes.T @ K @ car.shapes, np.diag(car.omega2), atol=1e-9))
+    True
+    """
+
+    vehicle: object
+    shapes: np.ndarray  # (n, m): the vehicle's coordinates (cases.vehicle.Vehicle.dofs) per mode
+    omega2: np.ndarray  # (m,)
+    a: np.ndarray  # (m,)
 
     @classmethod
-    def over(cls, vehicle, dt: float) -> "VehicleStep":
-        M, C, K = vehicle.matrices()
-        n = M.shape[0]
-        Minv = np.linalg.inv(M)
-        rates = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
-        forcing = np.concatenate([np.zeros(n), -Minv[:, -1]])  # -dF on the wheel, the last coordinate
-        # expm of the augmented [[A, b], [0, 0]] dt gives exp(A dt) and int_0^dt exp(A s) ds b at once
-        augmented = np.zeros((2 * n + 1, 2 * n + 1))
-        augmented[:2 * n, :2 * n] = rates * dt
-        augmented[:2 * n, -1] = forcing * dt
-        E = scipy.linalg.expm(augmented)
-        return cls(E[:2 * n, :2 * n], E[:2 * n, -1], rates, forcing)
+    def of(cls, vehicle) -> "VehicleModes":
+        if vehicle.kind == "mass":
+            return cls(vehicle, np.array([[1.0 / np.sqrt(vehicle.m_wheel)]]), np.zeros(1), np.zeros(1))
+        m_b, m_w = vehicle.m_body, vehicle.m_wheel
+        total = m_b + m_w
+        shapes = np.array([[1.0, m_w / np.sqrt(m_b * m_w)], [1.0, -m_b / np.sqrt(m_b * m_w)]]) / np.sqrt(total)
+        reduced = total / (m_b * m_w)
+        return cls(vehicle, shapes, np.array([0.0, vehicle.k_suspension * reduced]),
+                   np.array([0.0, 0.5 * vehicle.c_suspension * reduced]))
+
+    @property
+    def count(self) -> int:
+        return self.omega2.size
+
+    def operators(self, dt: float) -> dict:
+        """Each mode's exact step (qq, qv, vq, vv) and its response from rest to a unit modal force
+        held over dt (qc, vc), from the matrix exponential of [[0, 1, 0], [-omega^2, -2 a, 1],
+        [0, 0, 0]] dt: exact for the rigid mode (qc = dt^2 / 2), and without the cancellation of
+        (1 - cos) / omega^2 at the body's low frequency."""
+        out = {name: np.zeros(self.count) for name in ("qq", "qv", "vq", "vv", "qc", "vc")}
+        for j, (w2, a) in enumerate(zip(self.omega2, self.a)):
+            E = scipy.linalg.expm(np.array([[0.0, 1.0, 0.0], [-w2, -2.0 * a, 1.0], [0.0, 0.0, 0.0]]) * dt)
+            for name, value in zip(out, (E[0, 0], E[0, 1], E[1, 0], E[1, 1], E[0, 2], E[1, 2])):
+                out[name][j] = value
+        return out
+
+    @property
+    def wheel(self) -> np.ndarray:
+        """psi at the wheel, the last coordinate: (m,)."""
+        return self.shapes[-1]
+
+    def coordinates(self, displacement) -> np.ndarray:
+        """The modal coordinates of a displacement of every coordinate (..., n): psi^T M z."""
+        M = self.vehicle.matrices()[0]
+        return np.asarray(displacement) @ (M @ self.shapes)
+
+    def physical(self, modal_state, increment):
+        """Displacements, velocities and accelerations (..., n) of the vehicle's coordinates from
+        the modal state (..., 2, m) and the contact increment (...) at the same instants."""
+        q, dq = modal_state[..., 0, :], modal_state[..., 1, :]
+        ddq = -2.0 * self.a * dq - self.omega2 * q - increment[..., None] * self.wheel
+        return q @ self.shapes.T, dq @ self.shapes.T, ddq @ self.shapes.T
 
 
 @dataclass(frozen=True)
@@ -176,171 +238,331 @@ def held_share(vehicle) -> float:
     return HELD_RIGID if vehicle.rigid else HELD_SPRING
 
 
+def windows_of(case: Case, v: float) -> np.ndarray:
+    """Every axle's [t_in, t_out] on the beam (a vehicle standing still: from 0 for ever)."""
+    return axle_windows(case, v) if v > 0 else np.array([[0.0, np.inf]])
+
+
+@dataclass(frozen=True)
+class Axles:
+    """The vehicle's axles along the march (one for a single vehicle): their offsets behind the
+    leading axle (m), their windows on the beam [t_in, t_out] (s) and each one's weight path,
+    the leading axle's passes delayed by its t_in (time-shift invariance: an axle is the
+    leading axle delayed)."""
+
+    offsets: np.ndarray  # (A,)
+    windows: np.ndarray  # (A, 2)
+    paths: list  # per axle, its list of Pass
+
+    @classmethod
+    def of(cls, modes: modal.ModeSet, case: Case, v: float, dt: float) -> "Axles":
+        lead = passes(modes, case, v, dt)
+        windows = windows_of(case, v)
+        paths = [[replace(p, t_in=p.t_in + t_in, t_out=p.t_out + t_in) for p in lead] for t_in in windows[:, 0]]
+        return cls(np.asarray(case.load.vehicle.offsets, float), windows, paths)
+
+    @property
+    def count(self) -> int:
+        return self.offsets.size
+
+    def on_beam(self, t) -> np.ndarray:
+        """Whether each axle carries its contact at the instants t: (T, A). An axle enters after
+        t_in (the step ending there still finds it off) and leaves at t_out."""
+        t = np.asarray(t, float)[:, None]
+        lo, hi = self.windows[:, 0], self.windows[:, 1]
+        return (t > lo * (1 + 1e-12) + 1e-15) & (t <= hi * (1 + 1e-12) + 1e-15)
+
+    def positions(self, case: Case, v: float, t) -> np.ndarray:
+        """Each axle's position from the left end at the instants t: (T, A)."""
+        return case.load_start + case.load.direction * (v * np.asarray(t, float)[:, None] - self.offsets[None, :])
+
+    def weight_steps(self, modes, W, grid, lo, hi):
+        """Every axle's weight over the steps lo .. hi - 1, summed: (N, hi - lo) each of q and q'."""
+        dq, dv = np.zeros((modes.count, hi - lo)), np.zeros((modes.count, hi - lo))
+        for (t_in, t_out), path in zip(self.windows, self.paths):
+            if t_in < grid[hi] and t_out > grid[lo]:
+                q, qd = weight_steps(modes, path, W, grid, lo, hi)
+                dq += q
+                dv += qd
+        return dq, dv
+
+    def weight_part(self, modes, W, t0, t1):
+        q, dq = np.zeros(modes.count), np.zeros(modes.count)
+        for path in self.paths:
+            fq, fv = weight_part(modes, path, W, t0, t1)
+            q, dq = q + fq, dq + fv
+        return q, dq
+
+
 @dataclass(frozen=True)
 class March:
-    """One march at one step: the step ends' values and the modal coordinates at the snapshot
-    times."""
+    """One march at one step: the step ends' values (every axle's: (steps + 1, A)) and the modal
+    coordinates at the snapshot times."""
 
     t: np.ndarray  # step ends, 0 .. t_end
     force: np.ndarray  # F = W + dF at the step ends (dF held over the step before)
     wheel: np.ndarray  # z_w
     body: np.ndarray  # z_b (the wheel's for a mass)
     body_acceleration: np.ndarray
-    snapshot_q: np.ndarray  # (modes, times): the modal coordinates (weight and increment)
-    snapshot_force: np.ndarray  # (times,): F = W + dF held at each snapshot
+    snapshot_q: np.ndarray  # (modes, times): the modal coordinates (weights and increments)
+    snapshot_force: np.ndarray  # (times, A): F = W + dF held at each snapshot (0 off the beam)
 
 
 def march(modes: modal.ModeSet, case: Case, v: float, steps: int, times, theta: float | None = None) -> March:
-    """Step the coupled modes and vehicle over the passage in ``steps`` steps; the modal
-    coordinates at ``times``. The force held over a step is theta dF_(k+1) + (1 - theta) dF_k
-    (default :func:`held_share`)."""
+    """Step the coupled modes and vehicle (every axle's) over the passage in ``steps`` steps; the
+    modal coordinates at ``times``. The force held over a step is theta dF_(k+1) + (1 - theta)
+    dF_k (default :func:`held_share`)."""
     theta = held_share(case.load.vehicle) if theta is None else theta
     vehicle = case.load.vehicle
     W = vehicle.weight
     t_end = passage_time(case, v)
     dt = t_end / steps
     grid = dt * np.arange(steps + 1)
-    start, d = case.load_start, case.load.direction
-    x_end = start + d * v * grid
-    x_mid = start + d * v * (grid[1:] - 0.5 * dt)
-    profile = Profile(case.irregularities)(case.from_left(x_end))
-    op = StepOperators.over(modes.a, modes.omega2, dt)
-    path = passes(modes, case, v, dt)
-    vs = VehicleStep.over(vehicle, dt)
-    n = len(vehicle.dofs)
-    wheel, body = n - 1, 0
-    gamma_w = float(vs.response[wheel])
-    k_c = vehicle.k_contact
+    axles = Axles.of(modes, case, v, dt)
+    A, N = axles.count, modes.count
+    own = VehicleModes.of(vehicle)
+    d = case.load.direction
+    x_mid = case.load_start + d * v * (grid[1:] - 0.5 * dt)  # the leading axle's
+    active = axles.on_beam(grid)  # (steps + 1, A), at the step ends
+    profile = Profile(case.irregularities)(case.from_left(axles.positions(case, v, grid)))  # (steps + 1, A)
+    # one set of modes: the beam's N, then every axle's own (VehicleModes), each stepped exactly
+    beam_op, own_op = StepOperators.over(modes.a, modes.omega2, dt), own.operators(dt)
+    op = SimpleNamespace(**{name: np.concatenate([getattr(beam_op, name), np.tile(own_op[name], A)])
+                            for name in own_op})
 
     times = np.asarray(times, float)
     order = np.argsort(times, kind="stable")
-    snapshot_q = np.zeros((modes.count, times.size))
-    snapshot_force = np.full(times.size, W)
+    snapshot_q = np.zeros((N, times.size))
+    snapshot_force = np.where(axles.on_beam(times), W, 0.0)
     si = 0
     while si < times.size and times[order[si]] <= 0.0:
         si += 1
     next_snapshot = float(times[order[si]]) - 1e-9 * dt if si < times.size else np.inf
 
-    # The modes' state as (2, N): row 0 the coordinates q, row 1 their rates. Over a step it goes
-    # to A state + weight + held unit (:class:`Block`), A the free transition (diagonal in the
-    # mode, 2 x 2 in (q, q'): state * diagonal + state[::-1] * across); so a step costs five
-    # products over the modes.
+    # The state as (2, N + A m): row 0 the coordinates q, row 1 their rates, the beam's modes
+    # first. Over a step it goes to A state + weight + held units (:class:`Block`), A the free
+    # transition (diagonal in the mode, 2 x 2 in (q, q'): state * diagonal + state[::-1] *
+    # across); so a step costs a few products over the modes. One axle's arrays are one rank
+    # lower (floats for its increment), which keeps its step to scalar arithmetic.
     diagonal = np.array([op.qq, op.vv])
     across = np.array([op.qv, op.vq])
-    state = np.zeros((2, modes.count))
-    y = np.zeros(2 * n)
-    y[:n] = profile[0]  # the vehicle at rest on the rail's profile at the entry
-    states = np.zeros((steps + 1, 2 * n))
-    states[0] = y
-    dF = np.zeros(steps + 1)
-    transition, response = vs.transition, vs.response
+    state = np.zeros((2, N + A * own.count))
+    at_rest = own.coordinates(np.repeat(profile[0][:, None], len(vehicle.dofs), axis=1))  # (A, m): on the profile
+    state[0, N:] = at_rest.ravel()
+    vehicle_states = np.zeros((steps + 1, 2, A * own.count))
+    vehicle_states[0] = state[:, N:]
+    dF = np.zeros((steps + 1, A))
+    single = A == 1
+    increment = 0.0 if single else np.zeros(A)  # dF at the step ends, the latest
     unilateral = vehicle.unilateral
-    increment = 0.0  # dF at the step ends, the latest
+    space = Workspace.of(modes, own, op, axles)
     for lo in range(0, steps, STEP_BLOCK):
         hi = min(steps, lo + STEP_BLOCK)
-        block = Block.over(modes, case, path, op, grid, lo, hi, x_mid[lo], d * v * dt, theta, gamma_w,
-                           profile[lo + 1:hi + 1])
-        rows, weight, unit = block.rows, block.weight, block.unit
-        known, through_modes, flexibility = block.known, block.through_modes, block.flexibility
+        block = Block.over(modes, own, case, axles, op, grid, lo, hi, x_mid[lo], d * v * dt, theta,
+                           profile[lo + 1:hi + 1], active[lo + 1:hi + 1], space)
+        rows, weight, unit, known = block.rows, block.weight, block.unit, block.known
+        start, share, solve = block.start, block.share, block.solve
+        if single:  # the step's scalars as Python floats
+            rows, unit = rows[:, 0], unit[:, 0]
+            known, share, start, solve = (x.ravel().tolist() for x in (known, share, start, solve))
+        else:
+            unit = unit.reshape(hi - lo, A, -1)
         for b, k in enumerate(range(lo, hi)):
             previous = state
             free = diagonal * state + across * state[::-1]
-            vehicle_free = transition @ y
-            start_share = (1.0 - theta) * increment
-            gap = float(vehicle_free[wheel]) + start_share * (gamma_w - through_modes[b]) - \
-                float(rows[b] @ free[0]) - known[b]
-            previous_increment = increment
-            if k_c is None:
-                increment = gap / flexibility[b]
+            free += weight[b]
+            if single:
+                gap = start[b] * increment - float(rows[b] @ free[0]) - known[b]
+                previous_increment, increment = increment, solve[b] * gap
+                if unilateral and W + increment < 0.0:
+                    increment = -W
+                held = theta * increment + share[b] * previous_increment
+                free += held * unit[b]
             else:
-                increment = k_c * gap / (1.0 + k_c * flexibility[b])
-            if unilateral and W + increment < 0.0:
-                increment = -W
-            held = theta * increment + start_share
-            state = free + weight[b]
-            state += held * unit[b]
-            y = vehicle_free + held * response
-            states[k + 1] = y
+                gap = start[b] @ increment - rows[b] @ free[0] - known[b]
+                previous_increment, increment = increment, solve[b] @ gap
+                if unilateral and (W + increment < 0.0).any():
+                    increment = lift_off(block.flexibility[b], gap, W, active[k + 1])  # the others feel them go
+                held = theta * increment + share[b] * previous_increment
+                free += (held @ unit[b]).reshape(2, -1)
+            state = free
+            vehicle_states[k + 1] = state[:, N:]
             dF[k + 1] = increment
             while (k + 1) * dt >= next_snapshot:  # a snapshot within this step
                 j = order[si]
                 tau = min(max(times[j] - grid[k], 1e-300), dt)
-                snapshot_q[:, j] = within_step(modes, path, W, previous, held * block.phi_mid[:, b], grid[k], tau)
-                snapshot_force[j] = W + previous_increment + (tau / dt) * (increment - previous_increment)
+                snapshot_q[:, j] = within_step(modes, axles, W, previous[:, :N], block.phi_mid[:, :, b].T @
+                                               np.atleast_1d(held), grid[k], tau)
+                snapshot_force[j] += (previous_increment + (tau / dt) * (increment - previous_increment)) * \
+                    (snapshot_force[j] > 0)
                 si += 1
                 next_snapshot = float(times[order[si]]) - 1e-9 * dt if si < times.size else np.inf
-    accelerations = states @ vs.rates.T + dF[:, None] * vs.forcing[None, :]
-    return March(grid, W + dF, states[:, wheel], states[:, body], accelerations[:, n + body], snapshot_q,
-                 snapshot_force)
+    z, _, acceleration = own.physical(vehicle_states.reshape(steps + 1, 2, A, own.count).transpose(0, 2, 1, 3), dF)
+    wheel, body = len(vehicle.dofs) - 1, 0
+    return March(grid, W + dF, z[..., wheel], z[..., body], acceleration[..., body], snapshot_q, snapshot_force)
+
+
+def lift_off(flexibility, gap, W, active):
+    """A unilateral step's increments: the contacts that would pull leave the rail (F = 0, dF =
+    -W) and the others solve their conditions with them gone, until none pulls: flexibility
+    (A, A) and gap (A,) of the step (``solve``'s matrix before inversion)."""
+    lost = active & False
+    while True:
+        keep = np.flatnonzero(active & ~lost)
+        increment = np.where(lost, -W, 0.0)
+        if keep.size:
+            rhs = gap[keep] - flexibility[np.ix_(keep, np.flatnonzero(lost))] @ increment[lost]
+            increment[keep] = np.linalg.solve(flexibility[np.ix_(keep, keep)], rhs)
+        pulling = active & ~lost & (W + increment < 0.0)
+        if not pulling.any():
+            return increment
+        lost = lost | pulling
 
 
 @dataclass(frozen=True)
 class Block:
-    """What the steps lo .. hi - 1 need, all known before they are taken: the shapes at the
-    contact's end and mid positions (rows: (block, N), step b's end shapes contiguous), the
-    weight's step (block, 2, N) and the modes' response to the unit force held at the mid
-    position (block, 2, N); and, as Python floats, since the loop over the steps runs over
-    scalars: w_c at the step's end from the weight's step, its static remainder W R and the
-    profile (known); the end shapes' product with the held unit response (through_modes); the
-    step's contact flexibility to the held share theta (flexibility: through the modes over
-    the step, the left-out modes' residual R taking the increment, less the wheel's own
-    theta gamma_w)."""
+    """What the steps lo .. hi - 1 need, all known before they are taken, for A axles, on the
+    state of the beam's N modes and the axles' own m each (:func:`march`): the shapes at the
+    contacts' mid positions (phi_mid: (A, N, block)); the contact rows (block, A, N + A m),
+    whose product with the modal coordinates is w_c - z_w at each contact's end position; the
+    weights' step (block, 2, N + A m) and the response of every mode to a unit increment held
+    at each contact (unit: (block, A, 2, N + A m)): down on the beam at the mid position, up
+    on the wheel); and per step: the weights' static remainder through the residual
+    flexibility plus the profile (known: (block, A)); the start increments' share of the held
+    force (share: (block, A), 0 off the beam) and their effect on the gaps (start: (block, A,
+    A)); the contacts' flexibility to the increments (flexibility: the contact rows through
+    the unit responses to the held share theta, the left-out modes' residual R(x_a, x_c)
+    taking the increment, plus 1 / k_c of a contact spring) and its inverse on the axles on
+    the beam (solve: the increments are solve @ gap, gap = start @ dF_k - rows @ q^free -
+    known)."""
 
     phi_mid: np.ndarray
     rows: np.ndarray
     weight: np.ndarray
     unit: np.ndarray
-    known: list
-    through_modes: list
-    flexibility: list
+    known: np.ndarray
+    share: np.ndarray
+    start: np.ndarray
+    flexibility: np.ndarray
+    solve: np.ndarray
 
     @classmethod
-    def over(cls, modes, case, path, op, grid, lo, hi, x_mid, dx, theta, gamma_w, profile) -> "Block":
-        """The block of steps lo .. hi - 1 of ``grid``, its first mid position x_mid (from the
-        left end), the contact's travel per step dx (signed) and the profile at the ends."""
-        W = case.load.vehicle.weight
+    def over(cls, modes, own, case, axles, op, grid, lo, hi, x_mid, dx, theta, profile, active,
+             space: "Workspace") -> "Block":
+        """The block of steps lo .. hi - 1 of ``grid``, the leading axle's first mid position
+        x_mid (from the left end), the contacts' travel per step dx (signed), the profile at
+        each axle's step ends and whether it is on the beam there ((block, A) each); ``op``
+        the step's operators over every mode (beam and vehicles'). Its large arrays are views
+        of ``space``, valid until the next block."""
+        vehicle = case.load.vehicle
+        W, B, A, N = vehicle.weight, hi - lo, axles.count, modes.count
+        d = case.load.direction
         # the shapes at the steps' mid and end positions, alternately on one grid of half steps
-        both = line_shapes(modes, x_mid, 0.5 * dx, 2 * (hi - lo))
-        phi_mid, phi_end = both[:, 0::2], both[:, 1::2]  # (N, block) each
-        weight_q, weight_v = weight_steps(modes, path, W, grid, lo, hi)
-        residual = _residual(case, modes, x_mid + 0.5 * dx + dx * np.arange(hi - lo), phi_end)
-        through_modes = np.einsum("nb,nb->b", phi_end, phi_mid * op.qc[:, None])
-        known = np.einsum("nb,nb->b", phi_end, weight_q) + W * residual + profile
-        return cls(phi_mid, np.ascontiguousarray(phi_end.T), np.stack([weight_q.T, weight_v.T], axis=1),
-                   np.array([op.qc, op.vc])[None, :, :] * phi_mid.T[:, None, :], known.tolist(),
-                   through_modes.tolist(), (theta * through_modes + residual - theta * gamma_w).tolist())
+        both = np.zeros((A, N, 2 * B))
+        for a, offset in enumerate(axles.offsets):
+            if active[:, a].any():
+                both[a] = line_shapes(modes, x_mid - d * offset, 0.5 * dx, 2 * B)
+        phi_mid, phi_end = both[:, :, 0::2], both[:, :, 1::2]
+        phi_mid *= active.T[:, None, :]  # an axle off the beam holds no force
+        weight_q, weight_v = axles.weight_steps(modes, W, grid, lo, hi)
+        x_end = x_mid + 0.5 * dx + dx * np.arange(B)[:, None] - d * axles.offsets[None, :]  # (B, A)
+        residual = _residual(case, modes, x_end, phi_end)  # (B, A, A)
+        rows, unit, weight = space.rows[:B], space.unit[:B], space.weight[:B]
+        rows[:, :, :N] = phi_end.transpose(2, 0, 1)
+        mid_by_step = phi_mid.transpose(2, 0, 1)
+        np.multiply(mid_by_step, op.qc[:N], out=unit[:, :, 0, :N])
+        np.multiply(mid_by_step, op.vc[:N], out=unit[:, :, 1, :N])
+        space.own_units(active)
+        through = np.einsum("bai,bci->bac", rows, unit[:, :, 0])  # (B, A, A): w_c - z_w per unit held
+        known = np.einsum("bac,bc->ba", residual, W * active) + profile
+        eye = np.eye(A)
+        flexibility = theta * through + residual
+        if not vehicle.rigid:
+            flexibility = flexibility + eye / vehicle.k_contact
+        # off the beam an axle's increment is 0: its row and column of the inverse vanish
+        mask = active[:, :, None] & active[:, None, :]
+        solve = np.linalg.inv(np.where(mask, flexibility, eye)) * mask
+        share = (1.0 - theta) * active
+        weight[:, 0, :N], weight[:, 1, :N] = weight_q.T, weight_v.T
+        return cls(phi_mid, rows, weight, unit, known, share, -through * share[:, None, :], flexibility, solve)
 
 
-def within_step(modes, path, W, previous, held_shape, t_start, tau):
-    """The modal coordinates tau into a step from ``previous`` (2, N), under the held force's
-    modal loads ``held_shape`` and the weight."""
+@dataclass(frozen=True)
+class Workspace:
+    """The blocks' large arrays, made once per march (a block's fresh arrays cost more in page
+    faults than in arithmetic): rows (STEP_BLOCK, A, N + A m), unit (STEP_BLOCK, A, 2, N + A m)
+    and weight (STEP_BLOCK, 2, N + A m), the axles' own slots filled here: their rows -psi_wheel
+    for good, their weights 0, their unit responses by :meth:`own_units`."""
+
+    rows: np.ndarray
+    unit: np.ndarray
+    weight: np.ndarray
+    own_response: np.ndarray  # (A, 2, m): each axle's own modes under its unit increment
+    beam_modes: int
+
+    @classmethod
+    def of(cls, modes, own, op, axles) -> "Workspace":
+        A, N, m = axles.count, modes.count, own.count
+        total = N + A * m
+        rows, unit = np.zeros((STEP_BLOCK, A, total)), np.zeros((STEP_BLOCK, A, 2, total))
+        response = np.zeros((A, 2, m))
+        for a in range(A):
+            mine = slice(N + a * m, N + (a + 1) * m)
+            rows[:, a, mine] = -own.wheel
+            response[a] = -own.wheel * np.array([op.qc[mine], op.vc[mine]])  # dF pushes the wheel up
+        return cls(rows, unit, np.zeros((STEP_BLOCK, 2, total)), response, N)
+
+    def own_units(self, active) -> None:
+        """The axles' own unit responses over the block's steps, 0 off the beam: active (B, A)."""
+        A, m = self.own_response.shape[0], self.own_response.shape[2]
+        for a in range(A):
+            mine = slice(self.beam_modes + a * m, self.beam_modes + (a + 1) * m)
+            self.unit[:active.shape[0], a, :, mine] = self.own_response[a] * active[:, a, None, None]
+
+
+def within_step(modes, axles, W, previous, held_shape, t_start, tau):
+    """The modal coordinates tau into a step from ``previous`` (2, N), under the held forces'
+    modal loads ``held_shape`` (N,) and the weights."""
     part = StepOperators.over(modes.a, modes.omega2, tau)
     return part.free(previous[0], previous[1])[0] + held_shape * part.qc + \
-        weight_part(modes, path, W, t_start, t_start + tau)[0]
+        axles.weight_part(modes, W, t_start, t_start + tau)[0]
 
 
 def _residual(case, modes, x, phi):
-    """R(x) = G(x, x) - sum_j phi_j(x)^2 / omega_j^2, the left-out modes' static flexibility."""
-    return statics.green_at_load(case, x) - np.einsum("nb,nb->b", phi, phi / modes.omega2[:, None])
+    """R(x_a, x_c) = G(x_a, x_c) - sum_j phi_j(x_a) phi_j(x_c) / omega_j^2, the left-out modes'
+    static flexibility between the contacts at x (B, A), with their shapes phi (A, N, B):
+    (B, A, A), symmetric."""
+    B, A = x.shape
+    out = np.empty((B, A, A))
+    for a in range(A):
+        for c in range(a, A):
+            pair = statics.green_pairs(case, x[:, c], x[:, a]) - \
+                np.einsum("nb,nb->b", phi[a], phi[c] / modes.omega2[:, None])
+            out[:, a, c] = out[:, c, a] = pair
+    return out
 
 
 def snapshots(modes: modal.ModeSet, case: Case, v: float, x, times, result: March, counts=None):
     """w(x, t) at the snapshot times, the series cut at each of ``counts`` modes (default: all):
-    sum_j phi_j(x) q_j plus the force's quasi-static remainder F (G(x, x_c) - sum_j phi_j(x)
-    phi_j(x_c) / omega_j^2)."""
+    sum_j phi_j(x) q_j plus every contact force's quasi-static remainder F (G(x, x_c) - sum_j
+    phi_j(x) phi_j(x_c) / omega_j^2)."""
     x = np.asarray(x, float)
     times = np.asarray(times, float)
     counts = counts or [modes.count]
     phi = modes.shapes(x)
-    xc, on = modal.load_position(case, v, times)
-    G = statics.green(case, xc[on], x) if on.any() else None
-    phi_c = modes.shapes(xc[on]) / modes.omega2[:, None]
-    out = []
-    for n in counts:
-        w = result.snapshot_q[:n].T @ phi[:n]
-        if on.any():
-            w[on] += result.snapshot_force[on][:, None] * (G - phi_c[:n].T @ phi[:n])
-        out.append(w)
+    axles = Axles(np.asarray(case.load.vehicle.offsets, float), windows_of(case, v), [])
+    positions = axles.positions(case, v, times)
+    on_beam = axles.on_beam(times)
+    out = [result.snapshot_q[:n].T @ phi[:n] for n in counts]
+    for a in range(axles.count):
+        on = on_beam[:, a]
+        if not on.any():
+            continue
+        xc = positions[on, a]
+        G = statics.green(case, xc, x)
+        phi_c = modes.shapes(xc) / modes.omega2[:, None]
+        for w, n in zip(out, counts):
+            w[on] += result.snapshot_force[on, a][:, None] * (G - phi_c[:n].T @ phi[:n])
     return out
 
 
@@ -351,6 +573,22 @@ def snapshots(modes: modal.ModeSet, case: Case, v: float, x, times, result: Marc
 # 83.3 / 200 m/s against dt = 7e-6 s with 300 modes, twice that step 1.8e-2 / 2.8e-3; on a drawn
 # 500 kg wheel over 1e7 / 1.3e7 N/m^2 at 60 m/s, 0.08 left 5.0e-3 and dt = 1e-5 s (0.02) 2.2e-3.
 HELD_STEP_FRACTION = 0.05
+
+
+# A vehicle run takes VEHICLE_MODE_FACTOR times the constant force's modes (which are set by the
+# deflection's wavenumbers): the contact forces converge in the modes like N^-2.3 to N^-2.8, and
+# every contact's ringing and every axle's entry excite the modes. Measured against runs with
+# four times the modes and a quarter of the step: case study 2's vehicle on 30 m + 30 m at
+# 100 m/s erred 1.8e-3 of the force's range at the constant force's 153 modes and 2.5e-4 at 306;
+# a bogie there (axles 2.5 m apart) 6.6e-3 / 9.2e-3 and 1.3e-3 / 1.5e-3; a 1 t wheel under a
+# 2 t body at 3 Hz on 2.4e9 N/m over 2e7 / 1.57e7 N/m^2 of 10 m each at 60 m/s (a force range of
+# only a third of the weight) 1.13e-2 at 50 modes and 9.8e-4 at 100.
+VEHICLE_MODE_FACTOR = 2
+
+
+def default_count(case: Case, constant_force: int) -> int:
+    """The default modes of a vehicle run from the constant force's default."""
+    return VEHICLE_MODE_FACTOR * constant_force
 
 
 def default_steps(case: Case, v: float) -> int:
@@ -385,18 +623,24 @@ def run(modes: modal.ModeSet, case: Case, v: float, x, times, steps: int, sample
     gain = 1.0 / (2.0**order - 1.0)
     peak = np.abs(w).max() if w.size else 0.0
     time_part = float(np.abs(w - w_coarse).max() * gain / peak) if peak > 0 else 0.0
-    extrapolated = {name: getattr(path, name) + gain * (getattr(path, name) - getattr(path_coarse, name))
+    pairs = list(zip(path.every_axle(), path_coarse.every_axle()))
+    extrapolated = {name: [getattr(f, name) + gain * (getattr(f, name) - getattr(c, name)) for f, c in pairs]
                     for name in Trace.FIELDS}
-    lost = case.load.vehicle.unilateral and bool(path.contact_lost or path_coarse.contact_lost)
+    lost = case.load.vehicle.unilateral and any(f.contact_lost or c.contact_lost for f, c in pairs)
     numerics["richardson"] = not lost
-    force_range = np.ptp(path.contact_force)
-    numerics["force_change"] = float(np.abs(path.contact_force - path_coarse.contact_force).max() * gain /
-                                     force_range) if force_range > 0 else 0.0
+    numerics["force_change"] = max(_force_change(f, c, gain) for f, c in pairs)
     if lost:  # the expansion in dt does not hold across the contact's losses and landings
         return w, path, truncation + time_part * (2.0**order - 1.0), numerics
-    return (w + gain * (w - w_coarse), Trace(path.t, path.x, **extrapolated), truncation + time_part, numerics)
+    return (w + gain * (w - w_coarse), path.with_fields(**extrapolated), truncation + time_part, numerics)
+
+
+def _force_change(fine: Trace, coarse: Trace, gain: float) -> float:
+    """Richardson's correction of one axle's contact force, a fraction of its range."""
+    force_range = np.ptp(fine.contact_force)
+    return float(np.abs(fine.contact_force - coarse.contact_force).max() * gain / force_range) \
+        if force_range > 0 else 0.0
 
 
 def trace(case: Case, v: float, result: March, sample: float) -> Trace:
-    return Trace.from_steps(case, v, result.t, result.force, result.wheel, result.body, result.body_acceleration,
-                            sample)
+    return Trace.from_steps(case, v, result.t, result.force.T, result.wheel.T, result.body.T,
+                            result.body_acceleration.T, sample)

@@ -233,7 +233,7 @@ def _axles(items) -> tuple:
 
 
 VEHICLE_KEYS = {"kind", "m_wheel", "m_body", "k_suspension", "c_suspension", "k_contact", "g", "contact",
-                "duration"}
+                "duration", "offsets"}
 IRREGULARITY_KEYS = {"cosine_dip": {"kind", "position", "length", "depth"},
                      "step": {"kind", "position", "height", "length"},
                      "table": {"kind", "x", "r"}}
@@ -246,7 +246,11 @@ def _vehicle(vt) -> "vehicles.Vehicle":
     kind = _string(vt, "kind", "vehicle", default="")
     if kind not in vehicles.VEHICLE_KINDS:
         raise CaseError(f"vehicle.kind: must be one of {', '.join(vehicles.VEHICLE_KINDS)}, got {kind!r}")
-    values = {key: _finite(vt[key], f"vehicle.{key}") for key in VEHICLE_KEYS - {"kind", "contact"} if key in vt}
+    values = {key: _finite(vt[key], f"vehicle.{key}") for key in VEHICLE_KEYS - {"kind", "contact", "offsets"}
+              if key in vt}
+    if "offsets" in vt:  # a train of vehicles: one oscillator per axle (cases.vehicle)
+        values["offsets"] = tuple(_finite(x, f"vehicle.offsets[{j}]")
+                                  for j, x in enumerate(_list(vt["offsets"], "vehicle.offsets", required=True)))
     if kind == "oscillator":
         for key in ("m_body", "k_suspension"):
             if key not in values:

@@ -43,7 +43,9 @@ To implement a method:
    profile ``case.irregularities``, and returns its :class:`~cases.vehicle.Trace` in
    ``Solution.vehicle``: at :func:`cases.vehicle.trace_times` from the entry until the
    vehicle leaves the beam, x from the left end (the base class converts it). ``P`` is then
-   the vehicle's weight, so the case's load-based defaults still apply.
+   the vehicle's weight, so the case's load-based defaults still apply. A train of vehicles
+   (``vehicle.offsets``) returns every axle's trace (:meth:`~cases.vehicle.Trace.from_steps`
+   with one row per axle), each over its own time on the beam.
 
 8. Envelopes (optional): declare ``envelopes = True`` and implement
    :meth:`Method._envelope` ``(case, v, options, t_first, t_last) -> EnvelopeSolution``,
@@ -335,7 +337,7 @@ class Method:
         if case.load.vehicle is not None:
             if trace is None:
                 raise RuntimeError(f"{self.name}: a vehicle run returned no trace (a bug)")
-            trace = replace(trace, x=case.from_left(np.asarray(trace.x, float)))
+            trace = trace.converted(case.from_left)
         return RunResult(method=self.name, v=float(v), x=x if sol.x_relative else case.from_left(x),
                          positions=np.asarray(run.positions, float), w=np.asarray(sol.w, float),
                          runtime_s=time.perf_counter() - t0, numerics=dict(sol.numerics),

@@ -19,6 +19,16 @@ static compression W / k_contact. A ``unilateral`` contact transmits no tension:
 spring would pull, F = 0 and the wheel flies until it lands. A rigid contact has no force
 law for the landing (an impact), so unilateral contact needs k_contact.
 
+A train of vehicles is one such oscillator per axle: ``offsets`` (m behind the leading axle,
+ascending from 0) places copies of the vehicle along the train, each a wheelset with its
+share of the sprung mass over it (bogie frames and body lumped into m_body: one suspension
+stage per axle, no pitch coupling between the axles of a bogie). The axles interact only
+through the track, whose deflection under every contact force enters every contact's
+condition; each axle enters at the load's entry point when the leading axle has travelled
+its offset (like a train's axles, cases.train) and leaves at the beam's end. The axles'
+contact forces are solved together at every step, which needs the force law of a contact
+spring: a train of rigid contacts is refused.
+
 The rail profile r(x) (m, downward positive like w: a dip has r > 0) is the sum of the
 ``[[irregularity]]`` entries, each at positions measured from the first stiffness change:
 
@@ -40,7 +50,7 @@ The rail profile r(x) (m, downward positive like w: a dip has r > 0) is the sum 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -77,6 +87,7 @@ class Vehicle:
     g: float = GRAVITY  # m/s^2
     contact: str = "bilateral"
     duration: float | None = None  # s: how long a vehicle standing still (v = 0) is followed
+    offsets: tuple = (0.0,)  # m behind the leading axle: one vehicle per axle (a train of vehicles)
 
     def __post_init__(self):
         if self.kind not in VEHICLE_KINDS:
@@ -98,6 +109,14 @@ class Vehicle:
                 if getattr(self, name):
                     raise CaseError(f"vehicle.{name}: a moving mass has no body or suspension (kind = "
                                     f"\"oscillator\" has), got {getattr(self, name)!r}")
+        _check_offsets(self.offsets)
+        if len(self.offsets) > 1 and self.k_contact is None:
+            raise CaseError(f"vehicle.k_contact: a train of vehicles ({len(self.offsets)} offsets) solves its axles' "
+                            "contact forces together through their contact springs; give k_contact, got a rigid "
+                            "contact")
+        if len(self.offsets) > 1 and self.duration is not None:
+            raise CaseError("vehicle.duration: a train of vehicles is followed over its passage; a vehicle standing "
+                            f"still has one axle, got duration with {len(self.offsets)} offsets")
         if self.contact == "unilateral" and self.k_contact is None:
             raise CaseError("vehicle.contact: unilateral contact needs k_contact (the landing on a rigid "
                             "contact is an impact without a force law), got unilateral with a rigid contact")
@@ -106,6 +125,10 @@ class Vehicle:
     def weight(self) -> float:
         """W = (m_wheel + m_body) g, N."""
         return (self.m_wheel + self.m_body) * self.g
+
+    @property
+    def axles(self) -> int:
+        return len(self.offsets)
 
     @property
     def rigid(self) -> bool:
@@ -138,7 +161,17 @@ class Vehicle:
         return {"kind": self.kind, "m_wheel": self.m_wheel, "m_body": self.m_body,
                 "k_suspension": self.k_suspension, "c_suspension": self.c_suspension,
                 "k_contact": self.k_contact, "g": self.g, "contact": self.contact, "weight": self.weight,
-                "duration": self.duration}
+                "duration": self.duration, "offsets": list(self.offsets)}
+
+
+def _check_offsets(offsets) -> None:
+    if not offsets:
+        raise CaseError("vehicle.offsets: must list at least one axle (the leading axle at 0), got none")
+    if offsets[0] != 0.0:
+        raise CaseError(f"vehicle.offsets: the leading axle must be at offset 0 (m behind it), got {list(offsets)!r}")
+    if any(b <= a for a, b in zip(offsets, offsets[1:])):
+        raise CaseError(f"vehicle.offsets: must be strictly ascending (m behind the leading axle), got "
+                        f"{list(offsets)!r}")
 
 
 def contact_frequency(case) -> float:
@@ -277,16 +310,33 @@ def irregularity(entry: dict, where: str):
 
 # -- the trace every vehicle run returns ---------------------------------------------------
 def passage_time(case, v: float) -> float:
-    """From the entry until the vehicle leaves the beam, s; for a vehicle standing still (v = 0)
-    its ``duration``."""
+    """From the entry until the vehicle (its last axle) leaves the beam, s; for a vehicle standing
+    still (v = 0) its ``duration``."""
+    vehicle = case.load.vehicle
     if v == 0:
-        duration = case.load.vehicle.duration
-        if duration is None:
+        if vehicle.axles > 1:
+            raise CaseError(f"vehicle.offsets: a train of vehicles passes; standing still (v = 0) it would stand "
+                            f"partly off the beam, got {vehicle.axles} axles at v = 0")
+        if vehicle.duration is None:
             raise CaseError("vehicle.duration: a vehicle standing still (v = 0) is followed for duration s; "
                             "give it, got none")
-        return duration
+        return vehicle.duration
+    return leading_passage(case, v) + vehicle.offsets[-1] / v
+
+
+def leading_passage(case, v: float) -> float:
+    """From the entry until the leading axle leaves the beam, s (every axle's time on it)."""
+    if v == 0:
+        return passage_time(case, v)
     end = case.length if case.load.direction > 0 else 0.0
     return abs(end - case.load_start) / v
+
+
+def axle_windows(case, v: float) -> np.ndarray:
+    """[t_in, t_out] of every axle on the beam, s from the leading axle's entry: (axles, 2)."""
+    offsets = np.asarray(case.load.vehicle.offsets, float)
+    delay = offsets / v if v > 0 else np.zeros_like(offsets)
+    return np.stack([delay, delay + leading_passage(case, v)], axis=1)
 
 
 def trace_times(t_end: float, sample: float) -> np.ndarray:
@@ -319,14 +369,43 @@ class Trace:
     body_displacement: np.ndarray
     body_acceleration: np.ndarray
 
+    offset: float = 0.0  # m behind the leading axle
+    axles: tuple = ()  # a train of vehicles: every axle's own Trace, the leading axle's first (this one)
+
     FIELDS = ("contact_force", "wheel_displacement", "body_displacement", "body_acceleration")
 
     @classmethod
     def from_steps(cls, case, v: float, t, force, wheel, body, body_acceleration, sample: float) -> "Trace":
-        """A march's step-end values at the trace's instants (linear between step ends)."""
-        times = trace_times(t[-1], sample)
-        x = case.load_start + case.load.direction * v * times
-        return cls(times, x, *(np.interp(times, t, values) for values in (force, wheel, body, body_acceleration)))
+        """A march's step-end values at the trace's instants (linear between step ends). With a
+        train of vehicles the values are (axles, steps + 1), and each axle's trace covers its
+        own time on the beam: this trace is the leading axle's, with every axle's in ``axles``."""
+        values = [np.atleast_2d(np.asarray(a, float)) for a in (force, wheel, body, body_acceleration)]
+        windows = axle_windows(case, v) if case.load.vehicle.axles > 1 else np.array([[0.0, t[-1]]])
+        out = []
+        for a, (offset, (t_in, t_out)) in enumerate(zip(case.load.vehicle.offsets, windows)):
+            times = t_in + trace_times(t_out - t_in, sample)
+            x = case.load_start + case.load.direction * (v * times - offset)
+            out.append(cls(times, x, *(np.interp(times, t, series[a]) for series in values), offset=float(offset)))
+        return out[0] if len(out) == 1 else replace(out[0], axles=tuple(out))
+
+    def with_fields(self, **fields) -> "Trace":
+        """The same instants and positions (every axle's) with other values: {name: one array per axle}."""
+        if not self.axles:
+            return replace(self, **{name: values[0] for name, values in fields.items()})
+        axles = tuple(replace(axle, **{name: values[a] for name, values in fields.items()})
+                      for a, axle in enumerate(self.axles))
+        return replace(axles[0], axles=axles)
+
+    def converted(self, position) -> "Trace":
+        """Every axle's x through ``position`` (the base class: from the left end to the first change)."""
+        if not self.axles:
+            return replace(self, x=position(np.asarray(self.x, float)))
+        axles = tuple(replace(axle, x=position(np.asarray(axle.x, float))) for axle in self.axles)
+        return replace(axles[0], axles=axles)
+
+    def every_axle(self) -> tuple:
+        """Every axle's trace (a single vehicle: itself)."""
+        return self.axles or (self,)
 
     @property
     def contact_lost(self) -> list[list[float]]:
@@ -335,7 +414,10 @@ class Trace:
         return lost_intervals(self.t, self.contact_force)
 
     def to_json(self) -> dict:
+        """The leading axle's trace; a train's every axle under ``axles`` (each with its offset)."""
         out = {"t": self.t.tolist(), "x": self.x.tolist()}
         out.update({name: np.asarray(getattr(self, name), float).tolist() for name in self.FIELDS})
         out["contact_lost"] = self.contact_lost
+        if self.axles:
+            out["axles"] = [{"offset": axle.offset, **replace(axle, axles=()).to_json()} for axle in self.axles]
         return out

@@ -222,12 +222,14 @@ def contact_forces(path, v, traces, weight, interfaces, irregularities, ends, ex
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 5.2), sharex=True, height_ratios=(2, 1))
     lo, hi = ends[0] + exclude, ends[1] - exclude
     force_range, accel_range = [], []
-    for m, t in traces.items():
-        keep = (t.x > lo) & (t.x < hi)
-        top.plot(t.x, 1e-3 * t.contact_force, label=m, **_style(m))
-        bottom.plot(t.x, t.body_acceleration, label=m, **_style(m))
-        force_range += [t.contact_force[keep].min(), t.contact_force[keep].max()]
-        accel_range += [np.abs(t.body_acceleration[keep]).max()]
+    for m, trace in traces.items():
+        for i, t in enumerate(trace.every_axle()):  # a train: every axle against its own position
+            keep = (t.x > lo) & (t.x < hi)
+            style = _style(m) | ({"lw": 0.7, "alpha": 0.6} if i else {})
+            top.plot(t.x, 1e-3 * t.contact_force, label=m if i == 0 else None, **style)
+            bottom.plot(t.x, t.body_acceleration, **style)
+            force_range += [t.contact_force[keep].min(), t.contact_force[keep].max()]
+            accel_range += [np.abs(t.body_acceleration[keep]).max()]
     for ax in (top, bottom):
         for xi in interfaces:
             ax.axvline(xi, color="0.6", lw=0.8)

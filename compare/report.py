@@ -299,8 +299,11 @@ def _vehicle_text(d: dict) -> str:
     contact = f"Hertz spring {d['k_contact']:.3g} N/m" if d["k_contact"] else "rigid contact"
     body = (f", body {d['m_body']:g} kg on {d['k_suspension']:.3g} N/m and {d['c_suspension']:.3g} N s/m"
             if d["kind"] == "oscillator" else "")
+    offsets = d.get("offsets") or [0.0]
+    train = (f"; a train of {len(offsets)}, one per axle at {', '.join(f'{o:g}' for o in offsets)} m behind the "
+             "leading axle" if len(offsets) > 1 else "")
     return (f"a {d['kind']}: wheel {d['m_wheel']:g} kg{body}, {contact}, {d['contact']}, weight "
-            f"{d['weight'] / 1e3:.2f} kN (g = {d['g']:g} m/s^2)")
+            f"{d['weight'] / 1e3:.2f} kN (g = {d['g']:g} m/s^2){train}")
 
 
 def _methods_section(m: dict) -> list[str]:

@@ -38,7 +38,27 @@ def summary(trace, weight: float, ends, exclude: float = DEFAULT_SWEEP_EXCLUDE) 
     """Peak and minimum contact force (N) and where (m from the first change), the dynamic
     amplification (peak / weight), the peak |body acceleration| (m/s^2), the intervals without
     contact (s) and their total, over the samples more than ``exclude`` m from the ends; the
-    ends' own peak force and whether contact is lost there."""
+    ends' own peak force and whether contact is lost there. A train of vehicles: the extremes
+    over every axle, the axle they occur at (``peak_axle``, ``min_axle``: its offset, m) and
+    every axle's own summary under ``axles``."""
+    if not trace.axles:
+        return _axle_summary(trace, weight, ends, exclude)
+    axles = [_axle_summary(axle, weight, ends, exclude) for axle in trace.axles]
+    top = max(range(len(axles)), key=lambda i: axles[i]["peak_force"])
+    low = min(range(len(axles)), key=lambda i: axles[i]["min_force"])
+    ends_peak = [a["end_peak_force"] for a in axles if a["end_peak_force"] is not None]
+    return {**{key: axles[top][key] for key in ("peak_force", "peak_force_at", "dynamic_amplification")},
+            "min_force": axles[low]["min_force"], "min_force_at": axles[low]["min_force_at"],
+            "peak_axle": trace.axles[top].offset, "min_axle": trace.axles[low].offset,
+            "peak_body_acceleration": max(a["peak_body_acceleration"] for a in axles),
+            "end_peak_force": max(ends_peak) if ends_peak else None,
+            "end_contact_lost": any(a["end_contact_lost"] for a in axles), "exclude": float(exclude),
+            "contact_lost": [interval for a in axles for interval in a["contact_lost"]],
+            "time_without_contact": max(a["time_without_contact"] for a in axles),
+            "axles": [{"offset": axle.offset, **a} for axle, a in zip(trace.axles, axles)]}
+
+
+def _axle_summary(trace, weight: float, ends, exclude: float) -> dict:
     keep = away_from_ends(trace, ends, exclude)
     if not keep.any():
         keep = np.ones(trace.t.size, bool)
@@ -59,24 +79,29 @@ def summary(trace, weight: float, ends, exclude: float = DEFAULT_SWEEP_EXCLUDE) 
 
 def describe(s: dict) -> str:
     """One line for the CLI."""
+    axle = f" under the axle {s['peak_axle']:g} m behind the leading one" if "axles" in s else ""
     text = (f"contact force {s['min_force'] / 1e3:.1f} .. {s['peak_force'] / 1e3:.1f} kN (peak at "
-            f"{s['peak_force_at']:g} m, amplification {s['dynamic_amplification']:.3f}), body "
+            f"{s['peak_force_at']:g} m{axle}, amplification {s['dynamic_amplification']:.3f}), body "
             f"{s['peak_body_acceleration']:.3g} m/s^2, more than {s['exclude']:g} m from the ends")
     if s["end_peak_force"] is not None:
         text += f"; at the ends up to {s['end_peak_force'] / 1e3:.1f} kN" + \
             (", contact lost there" if s["end_contact_lost"] else "")
     if s["contact_lost"]:
         text += (f"; contact lost {len(s['contact_lost'])} times, {s['time_without_contact'] * 1e3:.2f} ms "
-                 "in all")
+                 "in all" + (" at the worst axle" if "axles" in s else ""))
     return text
 
 
 def force_difference(a, b, ends, exclude: float = DEFAULT_SWEEP_EXCLUDE) -> float:
     """max |F_b - F_a| over a's samples more than ``exclude`` m from the ends, as a fraction of
-    F_a's range there (b interpolated to a's instants: both methods sample at ``sample``)."""
-    keep = away_from_ends(a, ends, exclude)
-    F_b = np.interp(a.t, b.t, b.contact_force)
-    return float(np.abs(F_b - a.contact_force)[keep].max() / np.ptp(a.contact_force[keep]))
+    F_a's range there (b interpolated to a's instants: both methods sample at ``sample``); a train
+    of vehicles: the worst axle's."""
+    worst = 0.0
+    for axle_a, axle_b in zip(a.every_axle(), b.every_axle()):
+        keep = away_from_ends(axle_a, ends, exclude)
+        F_b = np.interp(axle_a.t, axle_b.t, axle_b.contact_force)
+        worst = max(worst, float(np.abs(F_b - axle_a.contact_force)[keep].max() / np.ptp(axle_a.contact_force[keep])))
+    return worst
 
 
 def study(case, results: dict, tolerance: float | None, folder, figs: list) -> dict:
@@ -120,15 +145,19 @@ def section(vehicle_study: dict | None) -> list[str]:
     L = ["", "## The vehicle: contact force and body acceleration", "",
          f"Weight W = {W / 1e3:.2f} kN. Extremes more than {vehicle_study['exclude']:g} m from the ends; "
          "the ends' own peak beside them (the pinned supports force the wheel back to w = 0). For a bilateral "
-         "contact, 'contact lost' lists where it pulls, where a real wheel would leave the rail.", "",
+         "contact, 'contact lost' lists where it pulls, where a real wheel would leave the rail. A train of "
+         "vehicles: the extremes over its axles, the axle named by its offset behind the leading one (m).", "",
          "| v (m/s) | method | peak F (kN) | at (m) | min F (kN) | at (m) | peak / W | body accel (m/s^2) | "
          "ends' peak (kN) | contact lost (ms) |", "|---|---|---|---|---|---|---|---|---|---|"]
     for run in vehicle_study["runs"]:
         for name, s in run["methods"].items():
             end = f"{s['end_peak_force'] / 1e3:.1f}" if s["end_peak_force"] is not None else "-"
             lost = f"{1e3 * s['time_without_contact']:.2f} ({len(s['contact_lost'])})" if s["contact_lost"] else "-"
-            L.append(f"| {run['v']:g} | {name} | {s['peak_force'] / 1e3:.2f} | {s['peak_force_at']:.2f} | "
-                     f"{s['min_force'] / 1e3:.2f} | {s['min_force_at']:.2f} | {s['dynamic_amplification']:.4f} | "
+            peak_at, min_at = f"{s['peak_force_at']:.2f}", f"{s['min_force_at']:.2f}"
+            if "axles" in s:  # a train: which axle, by its offset
+                peak_at, min_at = f"{peak_at} (axle {s['peak_axle']:g})", f"{min_at} (axle {s['min_axle']:g})"
+            L.append(f"| {run['v']:g} | {name} | {s['peak_force'] / 1e3:.2f} | {peak_at} | "
+                     f"{s['min_force'] / 1e3:.2f} | {min_at} | {s['dynamic_amplification']:.4f} | "
                      f"{s['peak_body_acceleration']:.3g} | {end} | {lost} |")
     L += ["", "Contact force, max |F_a - F_b| / range of F_a (more than "
           f"{vehicle_study['exclude']:g} m from the ends):", "",

@@ -288,7 +288,7 @@ class FiniteElements(Method):
             resolution.time_step(case, run.v, s.dt, METHOD) + resolution.ringing_drift(case, run.v, s.dt, METHOD) + \
             resolution.element_passing(case, run.v, float(s.mesh.h.max()), METHOD)
         trace = None if history is None else Trace.from_steps(
-            case, run.v, history.t, history.force, history.wheel, history.body, history.body_acceleration,
+            case, run.v, history.t, history.force.T, history.wheel.T, history.body.T, history.body_acceleration.T,
             options["sample"])
         return Solution(x=s.mesh.x, w=w, convergence=change, warnings=warned, extra={"slopes": slopes}, vehicle=trace,
                         numerics={"element_size": float(s.mesh.h.max()), "dt": s.dt, "steps": steps,

@@ -32,6 +32,11 @@ the contact fixes dF:
 
 The vehicle's coordinates are measured from static equilibrium (cases.vehicle), so the
 weight W rides on the beam as a constant moving force and the vehicle feels dF only.
+
+A train of vehicles (spring contacts) has one contact per axle, each with its own column y_a
+(its own cache of K_eff^-1's columns) and its own vehicle: w_c,a is affine in every axle's
+increment through (1 + alpha) N_a^T y_c, so the springs give an A x A system per step
+(:meth:`VehicleMarch.springs`); an axle off the beam carries neither weight nor contact.
 """
 from __future__ import annotations
 
@@ -154,7 +159,8 @@ class VehicleMarch:
         self.C_band = np.asfortranarray(to_banded(self.C, BAND)) if self.C is not None else None
         self.to_free = np.full(mesh.n_dofs, -1)
         self.to_free[sysm.free] = np.arange(sysm.free.size)
-        self.columns = ContactColumns(self.chol, self.to_free, self.n)
+        # one cache of K_eff^-1's columns per axle: each crosses its own elements
+        self.columns = [ContactColumns(self.chol, self.to_free, self.n) for _ in case.load.vehicle.offsets]
         self.velocity_x = case.load.direction * v  # V = dx_c / dt
         self.mesh, self.element = mesh, element
         # the vehicle's own coordinates: body and wheel with a spring contact, the body alone
@@ -169,11 +175,12 @@ class VehicleMarch:
             self.own_map = OwnStep.of(self, gamma)
 
     # -- geometry along the path -------------------------------------------------------
-    def path(self, grid):
-        """Contact positions, their elements, the shape functions and their x-derivatives
-        (T, 4) and the rail profile with its derivatives at each step end."""
+    def path(self, grid, offset: float = 0.0):
+        """An axle's contact positions (``offset`` m behind the leading axle; held at the beam's
+        ends while off it), their elements, the shape functions and their x-derivatives (T, 4)
+        and the rail profile with its derivatives at each step end."""
         case = self.case
-        x = np.clip(case.load_start + self.velocity_x * grid, 0.0, self.mesh.x[-1])
+        x = np.clip(case.load_start + self.velocity_x * grid - case.load.direction * offset, 0.0, self.mesh.x[-1])
         e, s = self.mesh.locate(x)
         dofs = self.to_free[2 * e[:, None] + np.arange(4)[None, :]]  # (T, 4), -1 where constrained
         free = dofs >= 0
@@ -204,34 +211,64 @@ class VehicleMarch:
         return acc + increment * Minv_N, increment
 
     # -- one step ---------------------------------------------------------------------
-    def beam_predictor(self, state, e: int, N_old, e_old: int, N: np.ndarray, increment_old: float):
-        """du* and the column y = K_eff^-1 N on the free DOFs."""
+    def beam_predictor(self, state, elements, N, loads, old):
+        """du* and the columns Y = K_eff^-1 N_a on the free DOFs, (n, A): ``elements`` and ``N``
+        (A, 4) the axles' at the step's end, ``loads`` their weights there (0 off the beam);
+        ``old`` the same (elements, N, forces W + dF) at the step's start, which HHT's alpha
+        weights."""
         u, vel, acc = state
         a, co = self.alpha, self.co
-        cols = self.columns.of(int(e))
-        y = cols @ N
+        Y = np.zeros((self.n, len(elements)))
+        for j, (e, shape) in enumerate(zip(elements, N)):
+            if loads[j]:
+                Y[:, j] = self.columns[j].of(int(e)) @ shape
         if a == 0.0:  # solve for u_(n+1) itself (fem.newmark's shortcut): one product fewer
             rhs = blas.dsbmv(BAND, 1.0, self.M_band, co.a0 * u + co.a2 * vel + co.a3 * acc)
             if self.C is not None:
                 rhs += blas.dsbmv(BAND, 1.0, self.C_band, co.a1 * u + co.a4 * vel + co.a5 * acc)
             u_star, _ = lapack.dpbtrs(self.chol, rhs, lower=0)
-            return u_star - u + self.W * y, y
+            return u_star - u + Y @ loads, Y
         rhs = self.newmark.history(self.M, self.C, self.K, u, vel, acc, a)
-        rhs -= a * (self.W + increment_old) * self.load_vector(e_old, N_old)
+        for e_old, N_old, force_old in zip(*old):
+            if force_old:
+                rhs -= a * force_old * self.load_vector(e_old, N_old)
         du, _ = lapack.dpbtrs(self.chol, rhs, lower=0)
-        return du + (1 + a) * self.W * y, y
+        return du + (1 + a) * (Y @ loads), Y
 
-    def spring(self, w_c: Affine, ridge: float, own: np.ndarray, increment_old: float):
-        """dF of a contact spring, and the vehicle's state (z, z', z'') at the step's end."""
+    def springs(self, w_c, coupling, ridge, own, increment_old, on):
+        """The axles' increments dF through their contact springs and their vehicles' states
+        (z, z', z'') at the step's end: w_c (A,) the contacts' deflection without the
+        increments, ``coupling`` (A, A) its sensitivity to them (contact a's deflection per
+        unit increment at c), own (A, 3n) and the on-beam mask ``on`` (A,). Each spring gives
+        dF_a = k_c (z_w,a - w_c,a - r_a), and z_w,a = known_a + response_w dF_a, so
+
+            (1 / k_c - response_w) dF_a + sum_c coupling_ac dF_c = known_a - w_c,a - r_a;
+
+        a unilateral contact that would pull carries no force (dF = -W) and leaves the others to
+        solve without it, until none pulls."""
         step = self.own_map
-        known = step.transition @ own + step.previous * increment_old
+        known = own @ step.transition.T + increment_old[:, None] * step.previous
         wheel = step.wheel
-        gap = Affine(known[wheel], step.response[wheel]) - w_c - ridge
-        k_c = self.vehicle.k_contact
-        increment = k_c * gap.a / (1.0 - k_c * gap.b)
-        if self.vehicle.unilateral and self.W + increment < 0.0:
-            increment = -self.W
-        return increment, known + step.response * increment
+        own_flexibility = 1.0 / self.vehicle.k_contact - step.response[wheel]
+        target = known[:, wheel] - w_c - ridge
+        if on.size == 1:  # one axle: its own condition, in scalars (a train's system below)
+            increment = target[0] / (coupling[0, 0] + own_flexibility) if on[0] else 0.0
+            if on[0] and self.vehicle.unilateral and self.W + increment < 0.0:
+                increment = -self.W
+            return np.array([increment]), known + increment * step.response
+        system = coupling + own_flexibility * np.eye(on.size)
+        increment = np.zeros(on.size)
+        flying = np.zeros(on.size, bool)
+        while True:
+            touching = np.flatnonzero(on & ~flying)
+            increment[flying] = -self.W
+            if touching.size:
+                rhs = target[touching] - system[np.ix_(touching, np.flatnonzero(flying))] @ increment[flying]
+                increment[touching] = np.linalg.solve(system[np.ix_(touching, touching)], rhs)
+            pulling = on & ~flying & (self.W + increment < 0.0) if self.vehicle.unilateral else on & False
+            if not pulling.any():
+                return increment, known + increment[:, None] * step.response
+            flying |= pulling
 
     def rigid(self, beam: dict, ridge, own, previous: tuple):
         """dF of a rigid contact (the wheel on the beam's contact point) and the body: (dF, z_w,
@@ -290,60 +327,92 @@ class OwnStep:
 
 def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observers, beta: float, gamma: float,
           alpha: float = 0.0) -> VehicleHistory:
-    """The coupled march over [0, t_end] (t_end: the vehicle leaves the beam, or a standing
+    """The coupled march over [0, t_end] (t_end: the last axle leaves the beam, or a standing
     vehicle's duration); the observers see the beam's free DOFs after every step, as in
-    :func:`fem.newmark.march`."""
+    :func:`fem.newmark.march`. A train of vehicles (``vehicle.offsets``) carries one vehicle
+    per axle, each entering at the load's entry point when the leading axle has travelled its
+    offset, on the beam until it leaves (its weight and contact spring act only there)."""
     steps = max(1, int(np.ceil(t_end / dt - 1e-9)))
     dt = t_end / steps  # land exactly on the exit
     run = VehicleMarch(sysm, element, mesh, case, v, dt, beta, gamma, alpha)
     vehicle, W, a, co, newmark = run.vehicle, run.W, alpha, run.co, run.newmark
     grid = dt * np.arange(steps + 1)
-    x, e_all, index, shape, ridge = run.path(grid)
-    acc, increment = run.start(int(e_all[0]), shape[0][0])
+    offsets = vehicle.offsets
+    paths = [run.path(grid, offset) for offset in offsets]
+    x = np.stack([p[0] for p in paths], axis=1)  # (steps + 1, A)
+    elements = np.stack([p[1] for p in paths], axis=1)
+    index = np.stack([p[2] for p in paths], axis=1)  # (steps + 1, A, 4)
+    shape = [np.stack([p[3][d] for p in paths], axis=1) for d in range(3)]  # (steps + 1, A, 4) each
+    ridge = [np.stack([p[4][d] for p in paths], axis=1) for d in range(3)]
+    on = _on_beam(case, v, grid, offsets, t_end)  # (steps + 1, A)
+    acc, increment0 = run.start(int(elements[0, 0]), shape[0][0, 0])
+    increment = np.zeros(len(offsets))
+    increment[0] = increment0
     u, vel = np.zeros(run.n), np.zeros(run.n)
     own_n = run.Mv.shape[0]
-    own = np.concatenate([np.full(own_n, ridge[0][0]), np.zeros(2 * own_n)])  # (z, z', z'')
+    own = np.zeros((len(offsets), 3 * own_n))
+    own[:, :own_n] = ridge[0][0, 0]  # every axle at rest on the profile at the entry
     suspension = pull = 0.0
-    history = np.zeros((steps + 1, 4))  # F, z_w, z_b, z_b''
-    history[0] = (W + increment, ridge[0][0], ridge[0][0], -increment / vehicle.m_wheel if vehicle.kind == "mass" else 0.0)
+    history = np.zeros((steps + 1, 4, len(offsets)))  # F, z_w, z_b, z_b''
+    history[0] = ((W + increment) * on[0], ridge[0][0], ridge[0][0], np.zeros(len(offsets)))
+    if vehicle.kind == "mass":
+        history[0, 3] = -increment / vehicle.m_wheel
     for obs in observers:
         if hasattr(obs, "start"):
             obs.start(u, vel)
     for k in range(steps):
+        now = on[k + 1]
+        du_star, Y = run.beam_predictor((u, vel, acc), elements[k + 1], shape[0][k + 1], W * now,
+                                        (elements[k], shape[0][k], (W + increment) * on[k]))
+        at = index[k + 1]  # (A, 4)
         N = shape[0][k + 1]
-        du_star, y = run.beam_predictor((u, vel, acc), int(e_all[k + 1]), shape[0][k], int(e_all[k]), N, increment)
-        at = index[k + 1]
-        du_loc, u_loc, v_loc, a_loc = du_star[at], u[at], vel[at], acc[at]
-        gain = (1 + a) * y[at]  # d(du)/d(dF) at the element's DOFs
-        w_c = Affine(N @ (u_loc + du_loc), N @ gain)
+        u_loc = u + du_star
         if not vehicle.rigid:
-            increment_new, own = run.spring(w_c, ridge[0][k + 1], own, increment)
-            wheel = own[own_n - 1]
-        else:
-            a_star = co.a0 * du_loc - co.a2 * v_loc - co.a3 * a_loc
-            v_star = v_loc + dt * ((1 - gamma) * a_loc + gamma * a_star)
-            N1, N2 = shape[1][k + 1], shape[2][k + 1]
-            beam = {"w": w_c, "slope": Affine(N1 @ (u_loc + du_loc), N1 @ gain),
-                    "curvature": Affine(N2 @ (u_loc + du_loc), N2 @ gain),
-                    "w_dot": Affine(N @ v_star, co.a1 * (N @ gain)),
-                    "slope_dot": Affine(N1 @ v_star, co.a1 * (N1 @ gain)),
-                    "w_ddot": Affine(N @ a_star, co.a0 * (N @ gain))}
-            increment_new, wheel, y_new, suspension, pull = run.rigid(
-                beam, (ridge[0][k + 1], ridge[1][k + 1], ridge[2][k + 1]), own, (increment, suspension, pull))
+            w_c = np.einsum("ad,ad->a", N, u_loc[at]) * now
+            # contact a's deflection per unit increment at c: (1 + alpha) N_a . y_c (0 off the beam: y_c = 0)
+            coupling = (1 + a) * np.einsum("ad,adc->ac", N, Y[at])
+            increment, own = run.springs(w_c, coupling, ridge[0][k + 1] * now, own, increment * on[k], now)
+            wheel, body_z, body_a = own[:, own_n - 1], own[:, 0], own[:, 2 * own_n]
+        else:  # one axle (cases.vehicle refuses a train of rigid contacts)
+            at0, N0, g0 = at[0], N[0], (1 + a) * Y[at[0], 0]
+            du_loc, u0, v0, a0 = du_star[at0], u[at0], vel[at0], acc[at0]
+            w_c = Affine(N0 @ (u0 + du_loc), N0 @ g0)
+            a_star = co.a0 * du_loc - co.a2 * v0 - co.a3 * a0
+            v_star = v0 + dt * ((1 - gamma) * a0 + gamma * a_star)
+            N1, N2 = shape[1][k + 1, 0], shape[2][k + 1, 0]
+            beam = {"w": w_c, "slope": Affine(N1 @ (u0 + du_loc), N1 @ g0),
+                    "curvature": Affine(N2 @ (u0 + du_loc), N2 @ g0),
+                    "w_dot": Affine(N0 @ v_star, co.a1 * (N0 @ g0)),
+                    "slope_dot": Affine(N1 @ v_star, co.a1 * (N1 @ g0)),
+                    "w_ddot": Affine(N0 @ a_star, co.a0 * (N0 @ g0))}
+            increment_new, wheel_z, y_new, suspension, pull = run.rigid(
+                beam, (ridge[0][k + 1, 0], ridge[1][k + 1, 0], ridge[2][k + 1, 0]), own[0],
+                (increment[0], suspension, pull))
             if own_n:
-                y0, yv0, ya0 = own[:own_n], own[own_n:2 * own_n], own[2 * own_n:]
+                y0, yv0, ya0 = own[0, :own_n], own[0, own_n:2 * own_n], own[0, 2 * own_n:]
                 ya_new = newmark.acceleration(y_new, y0, yv0, ya0)
-                own = np.concatenate([y_new, yv0 + dt * ((1 - gamma) * ya0 + gamma * ya_new), ya_new])
-        increment = increment_new
-        u_new = u + du_star + ((1 + a) * increment) * y
+                own[0] = np.concatenate([y_new, yv0 + dt * ((1 - gamma) * ya0 + gamma * ya_new), ya_new])
+            increment = np.array([increment_new])
+            wheel = np.array([wheel_z])
+            body_z, body_a = (own[:, 0], own[:, 2 * own_n]) if own_n else (wheel, -increment / vehicle.m_wheel)
+        u_new = u + du_star + (1 + a) * (Y @ increment)
         a_new = newmark.acceleration(u_new, u, vel, acc)
         v_new = vel + dt * ((1 - gamma) * acc + gamma * a_new)
         for obs in observers:
             obs.step((k + 1) * dt, dt, u, vel, u_new, v_new)
         u, vel, acc = u_new, v_new, a_new
-        if vehicle.kind == "mass":
+        if vehicle.kind == "mass" and not vehicle.rigid:
             body_z, body_a = wheel, -increment / vehicle.m_wheel
-        else:
-            body_z, body_a = own[0], own[2 * own_n]
-        history[k + 1] = (W + increment, wheel, body_z, body_a)
+        history[k + 1] = ((W + increment) * now, wheel, body_z, body_a)
     return VehicleHistory(grid, x, history[:, 0], history[:, 1], history[:, 2], history[:, 3], steps)
+
+
+def _on_beam(case, v: float, grid, offsets, t_end: float) -> np.ndarray:
+    """Whether each axle is on the beam at the step ends: (steps + 1, A). An axle enters when the
+    leading axle has travelled its offset and stays for the leading axle's own passage."""
+    if v == 0:
+        return np.ones((grid.size, 1), bool)
+    delay = np.asarray(offsets, float) / v
+    stay = t_end - delay[-1]
+    tol = 1e-9 * (grid[1] - grid[0])
+    return (grid[:, None] >= delay[None, :] - tol) & (grid[:, None] <= delay[None, :] + stay + tol)

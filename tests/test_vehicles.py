@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
@@ -14,6 +14,7 @@ import cases
 from cases import CaseError, NotApplicable, Run
 from compare import methods
 from compare.metrics import resample
+from compare.vehicles import summary
 from helpers import case_dict
 from strategies import examples
 
@@ -364,6 +365,129 @@ def test_a_deep_short_dip_at_speed_throws_the_wheel_off_the_rail():
     assert -0.3 < -10.0 + 40.0 * first[0] < 0.0  # it lets go in the dip's first half (x from the first change)
 
 
+# -- a train of vehicles: one per axle -------------------------------------------------------
+BOGIE = 2.5  # m, a bogie's axle spacing
+SHORT_TRAIN_TRACK = ((15.0, 20e6), (15.0, 40e6))
+FE_FIXED = {"estimate": False, "dt": 4e-6, "element_size": 0.05}  # the same mesh and step for every run
+
+
+def train_case(offsets, segments=SHORT_TRAIN_TRACK, v=100.0, irregularities=(), **vehicle):
+    return vehicle_case(segments=segments, vehicle=dict(OSCILLATOR, offsets=list(offsets), **vehicle), v=v,
+                        irregularities=irregularities)
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"offsets": []}, "vehicle.offsets: must list at least one axle"),
+    ({"offsets": [1.0, 3.5]}, "vehicle.offsets: the leading axle must be at offset 0"),
+    ({"offsets": [0.0, 19.0, 2.5]}, "vehicle.offsets: must be strictly ascending"),
+    ({"offsets": [0.0, "2.5"]}, r"vehicle.offsets\[1\]: must be a number"),
+    ({"offsets": 2.5}, "vehicle.offsets: must be a list"),
+    ({"offsets": [0.0, 2.5], "k_contact": None}, "vehicle.k_contact: a train of vehicles"),
+    ({"offsets": [0.0, 2.5], "duration": 1.0}, "vehicle.duration: a train of vehicles"),
+])
+def test_a_train_of_vehicles_that_cannot_be_solved_is_refused_by_name(change, message):
+    vehicle = {key: value for key, value in (OSCILLATOR | change).items() if value is not None}
+    d = case_dict(SHORT_TRAIN_TRACK, v=100.0)
+    del d["load"]["P"]
+    d["vehicle"] = vehicle
+    with pytest.raises(CaseError, match=message):
+        cases.from_dict(d)
+
+
+def test_a_train_of_vehicles_standing_still_is_refused_by_name():
+    with pytest.raises(CaseError, match="vehicle.offsets: a train of vehicles passes"):
+        methods.run(train_case((0.0, BOGIE)), "global-modes", Run(0.0, (0.0,)))
+
+
+@pytest.mark.parametrize("method", VEHICLE_METHODS)
+def test_until_the_second_axle_enters_the_leading_axle_is_the_single_vehicle(method):
+    """Causality: before the trailing axle reaches the beam, nothing of it can act on the leading
+    one, so the leading axle's trace is the single vehicle's (the same modes or mesh and step)."""
+    offset = 12.0
+    options = {"modes": 120, "dt": 2e-5} if method == "global-modes" else FE_FIXED
+    train = methods.run(train_case((0.0, offset)), method, Run(100.0, (0.0,)), options).vehicle
+    single = methods.run(train_case((0.0,)), method, Run(100.0, (0.0,)), options).vehicle
+    before = train.t < offset / 100.0
+    assert before.sum() > 100 and np.array_equal(train.t[before], single.t[before])
+    for name in ("contact_force", "wheel_displacement", "body_acceleration"):
+        a, b = getattr(train, name)[before], getattr(single, name)[before]
+        assert np.abs(a - b).max() < 1e-9 * np.ptp(b), name
+    trailing = train.axles[1]
+    assert trailing.offset == offset and trailing.t[0] == pytest.approx(offset / 100.0)
+    assert trailing.x[0] == pytest.approx(-15.0) and trailing.x[-1] == pytest.approx(15.0)
+
+
+@pytest.mark.parametrize("method", VEHICLE_METHODS)
+def test_every_axles_contact_force_is_linear_in_the_rail_profile(method):
+    """With bilateral contacts the coupled track and train are linear: the forces' change under a
+    dip of twice the depth is twice the change under the dip, axle by axle."""
+    def dip(depth):
+        return ({"kind": "cosine_dip", "position": 1.0, "length": 3.0, "depth": depth},)
+    options = {} if method == "global-modes" else FE_FIXED
+    runs = [methods.run(train_case((0.0, BOGIE), irregularities=dip(depth) if depth else ()), method,
+                        Run(100.0, (0.0,)), options).vehicle for depth in (0.0, 1e-3, 2e-3)]
+    flat, once, twice = (r.every_axle() for r in runs)
+    for a, b, c in zip(flat, once, twice):
+        change = b.contact_force - a.contact_force
+        assert np.ptp(change) > 1e3  # the dip is felt
+        assert np.abs((c.contact_force - a.contact_force) - 2.0 * change).max() < 1e-7 * np.ptp(change)
+
+
+@pytest.mark.xdist_group("vehicle-train")
+def test_global_modes_and_fem_carry_a_bogie_alike():
+    """A bogie (two axles 2.5 m apart, each with case study 2's vehicle) over 30 m + 30 m with a
+    2 mm dip at 100 m/s, both methods at their defaults: every axle's contact force within 1 %
+    of its range more than 10 m from the ends (measured 5.8e-3 / 7.8e-3 without the dip; each
+    within 1.3e-3 of the global modes at four times the modes and a quarter of the step). The
+    summary's extremes are the worst axle's."""
+    dip = ({"kind": "cosine_dip", "position": 0.0, "length": 4.0, "depth": 0.002},)
+    case = train_case((0.0, BOGIE), segments=SHORT, irregularities=dip)
+    run = Run(100.0, (0.0,))
+    modes = methods.run(case, "global-modes", run)
+    fe = methods.run(case, "fem", run, FAST["fem"])
+    for a, b in zip(modes.vehicle.axles, fe.vehicle.axles):
+        assert force_agreement(a, b, (-30.0, 30.0), 10.0) < 1e-2
+    s = summary(modes.vehicle, case.load.P, (-30.0, 30.0), exclude=10.0)
+    peaks = [summary(a, case.load.P, (-30.0, 30.0), exclude=10.0)["peak_force"] for a in modes.vehicle.axles]
+    assert s["peak_force"] == max(peaks) and s["peak_axle"] == modes.vehicle.axles[int(np.argmax(peaks))].offset
+    record = modes.to_json()["vehicle"]
+    assert [a["offset"] for a in record["axles"]] == [0.0, BOGIE]
+    assert record["axles"][1]["contact_force"] == modes.vehicle.axles[1].contact_force.tolist()
+
+
+def test_a_light_leading_wheels_landing_throws_the_one_behind_it_off_the_rail():
+    """Two 300 kg wheels 1 m apart over a 2 mm dip 0.5 m long at 40 m/s (25 g asked of each), by
+    both methods: the leading wheel lets go in the dip's first half; its landing on the
+    undamped rail throws the trailing wheel off before that one reaches the dip (measured: 0.1
+    ms after the landing, 0.8 m short of the dip's centre); F = 0 throughout every interval; the
+    bilateral train (which pulls instead) is another run; and the first two intervals of each
+    axle agree between the methods within half a millisecond. (Later the light wheels bounce
+    on, and the bounces drift apart between the methods, as repeated impacts do.)"""
+    dip = ({"kind": "cosine_dip", "position": 0.0, "length": 0.5, "depth": 2e-3},)
+    wheel = {"kind": "mass", "m_wheel": 300.0, "k_contact": 1e9, "offsets": [0.0, 1.0]}
+    intervals = {}
+    for method in VEHICLE_METHODS:
+        found = {}
+        for contact in ("unilateral", "bilateral"):
+            case = vehicle_case(segments=UNILATERAL_TRACK, vehicle=dict(wheel, contact=contact), v=40.0,
+                                irregularities=dip)
+            found[contact] = methods.run(case, method, Run(40.0, (0.0,)), FAST[method] | {"dt": 1e-5}).vehicle
+        leading, trailing = found["unilateral"].axles
+        for axle in (leading, trailing):
+            for start, end in axle.contact_lost:
+                inside = (axle.t >= start) & (axle.t <= end)
+                assert np.all(axle.contact_force[inside] == 0.0)
+        (lead_start, lead_end), (trail_start, _) = leading.contact_lost[0], trailing.contact_lost[0]
+        assert -0.25 < leading.x[np.searchsorted(leading.t, lead_start)] < 0.0
+        assert lead_end < trail_start < lead_end + 1e-3
+        assert trailing.x[np.searchsorted(trailing.t, trail_start)] < 0.0
+        assert not np.array_equal(found["unilateral"].contact_force, found["bilateral"].contact_force)
+        intervals[method] = [np.array(axle.contact_lost[:2]) for axle in (leading, trailing)]
+    for ours, theirs in zip(*intervals.values()):
+        assert ours.shape == theirs.shape == (2, 2)
+        assert np.abs(ours - theirs).max() < 5e-4
+
+
 # -- instability on an infinite damped beam ------------------------------------------------------
 def test_the_moving_point_stiffness_is_the_fourier_integral():
     """chi(Omega, v) by residues against the quadrature of (1 / 2 pi) int d kappa / D(kappa)."""
@@ -451,6 +575,11 @@ def force_agreement(a, b, ends, margin):
 
 
 @settings(max_examples=examples(3), deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# drawn in CI: a light oscillator (force range a third of the weight) that the constant force's 50
+# modes left 1.63e-2 apart (the global modes 1.13e-2 off their own reference); at the vehicle's
+# default of twice the modes 8.0e-3 (the global modes 9.8e-4 off)
+@example(k0=2e7, ratio=0.785, v=60.0, m_wheel=1000.0, m_body=2000.0, body_hz=3.0, zeta=0.10575961346835513,
+         k_contact=2423367263.0)
 @given(k0=st.floats(20e6, 80e6), ratio=st.floats(0.25, 4.0), v=st.floats(60.0, 150.0),
        m_wheel=st.floats(1000.0, 2000.0), m_body=st.floats(2000.0, 20000.0), body_hz=st.floats(0.5, 3.0),
        zeta=st.floats(0.05, 0.3), k_contact=st.floats(1e9, 3e9))
@@ -460,9 +589,10 @@ def test_global_modes_and_fem_carry_a_drawn_oscillator_alike(k0, ratio, v, m_whe
     the FE on h = 0.0625 m with dt = 2.5e-6 s, over axle-sized wheels (1 to 2 t) on Hertz springs
     of 1e9 to 3e9 N/m and foundations of 2e7 N/m^2 and up.
 
-    Not yet within 1 % outside that domain (issue 16 is open on it): a 500 kg wheel on 2.5e9 N/m
-    over 1e7 / 3.1e7 N/m^2 at 60 m/s had the global modes at their default 50 modes 1.24 % off a
-    converged run (200 modes: 0.24 %) and the FE 1.37 % (h = 0.03125 m: 0.84 %). At 40 m/s on
+    Outside that domain: a 500 kg wheel on 2.5e9 N/m over 1e7 / 3.1e7 N/m^2 at 60 m/s had the
+    global modes at the constant force's 50 modes 1.24 % off a converged run (200 modes: 0.24 %;
+    vehicle runs now take twice the constant force's modes) and the FE at this test's h 1.37 %
+    (h = 0.03125 m: 0.84 %). At 40 m/s on
     5e8 N/m the FE's h = 0.125 m left 4.1 % (0.0625 m: 0.16 %): its mesh now follows the
     element-passing frequency (cases.resolution.PASSING_RATIO), 0.07 m there."""
     k_s = m_body * (2 * np.pi * body_hz) ** 2
