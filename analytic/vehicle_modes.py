@@ -308,65 +308,76 @@ class March:
     snapshot_force: np.ndarray  # (times, A): F = W + dF held at each snapshot (0 off the beam)
 
 
-def march(modes: modal.ModeSet, case: Case, v: float, steps: int, times, theta: float | None = None) -> March:
-    """Step the coupled modes and vehicle (every axle's) over the passage in ``steps`` steps; the
-    modal coordinates at ``times``. The force held over a step is theta dF_(k+1) + (1 - theta)
-    dF_k (default :func:`held_share`)."""
-    theta = held_share(case.load.vehicle) if theta is None else theta
-    vehicle = case.load.vehicle
-    W = vehicle.weight
-    t_end = passage_time(case, v)
-    dt = t_end / steps
-    grid = dt * np.arange(steps + 1)
-    axles = Axles.of(modes, case, v, dt)
-    A, N = axles.count, modes.count
-    own = VehicleModes.of(vehicle)
-    d = case.load.direction
-    x_mid = case.load_start + d * v * (grid[1:] - 0.5 * dt)  # the leading axle's
-    active = axles.on_beam(grid)  # (steps + 1, A), at the step ends
-    profile = Profile(case.irregularities)(case.from_left(axles.positions(case, v, grid)))  # (steps + 1, A)
-    # one set of modes: the beam's N, then every axle's own (VehicleModes), each stepped exactly
-    beam_op, own_op = StepOperators.over(modes.a, modes.omega2, dt), own.operators(dt)
-    op = SimpleNamespace(**{name: np.concatenate([getattr(beam_op, name), np.tile(own_op[name], A)])
-                            for name in own_op})
+class Marcher:
+    """One march of the coupled modes and vehicle (every axle's) over the passage in ``steps``
+    steps, block by block (:meth:`advance`), and the modal coordinates at ``times``. The force
+    held over a step is theta dF_(k+1) + (1 - theta) dF_k (default :func:`held_share`).
 
-    times = np.asarray(times, float)
-    order = np.argsort(times, kind="stable")
-    snapshot_q = np.zeros((N, times.size))
-    snapshot_force = np.where(axles.on_beam(times), W, 0.0)
-    si = 0
-    while si < times.size and times[order[si]] <= 0.0:
-        si += 1
-    next_snapshot = float(times[order[si]]) - 1e-9 * dt if si < times.size else np.inf
+    The state is (2, N + A m): row 0 the coordinates q, row 1 their rates, the beam's modes
+    first. Over a step it goes to A state + weight + held units (:class:`Block`), A the free
+    transition (diagonal in the mode, 2 x 2 in (q, q'): state * diagonal + state[::-1] *
+    across); so a step costs a few products over the modes. One axle's arrays are one rank
+    lower (floats for its increment), which keeps its step to scalar arithmetic."""
 
-    # The state as (2, N + A m): row 0 the coordinates q, row 1 their rates, the beam's modes
-    # first. Over a step it goes to A state + weight + held units (:class:`Block`), A the free
-    # transition (diagonal in the mode, 2 x 2 in (q, q'): state * diagonal + state[::-1] *
-    # across); so a step costs a few products over the modes. One axle's arrays are one rank
-    # lower (floats for its increment), which keeps its step to scalar arithmetic.
-    diagonal = np.array([op.qq, op.vv])
-    across = np.array([op.qv, op.vq])
-    state = np.zeros((2, N + A * own.count))
-    at_rest = own.coordinates(np.repeat(profile[0][:, None], len(vehicle.dofs), axis=1))  # (A, m): on the profile
-    state[0, N:] = at_rest.ravel()
-    vehicle_states = np.zeros((steps + 1, 2, A * own.count))
-    vehicle_states[0] = state[:, N:]
-    dF = np.zeros((steps + 1, A))
-    single = A == 1
-    increment = 0.0 if single else np.zeros(A)  # dF at the step ends, the latest
-    unilateral = vehicle.unilateral
-    space = Workspace.of(modes, own, op, axles)
-    for lo in range(0, steps, STEP_BLOCK):
-        hi = min(steps, lo + STEP_BLOCK)
-        block = Block.over(modes, own, case, axles, op, grid, lo, hi, x_mid[lo], d * v * dt, theta,
-                           profile[lo + 1:hi + 1], active[lo + 1:hi + 1], space)
+    def __init__(self, modes: modal.ModeSet, case: Case, v: float, steps: int, times, theta: float | None = None):
+        self.theta = held_share(case.load.vehicle) if theta is None else theta
+        self.modes, self.case, self.v, self.steps = modes, case, v, steps
+        vehicle = case.load.vehicle
+        self.W = vehicle.weight
+        self.dt = dt = passage_time(case, v) / steps
+        self.grid = dt * np.arange(steps + 1)
+        self.axles = axles = Axles.of(modes, case, v, dt)
+        A, N = axles.count, modes.count
+        self.own = own = VehicleModes.of(vehicle)
+        self.x_mid = case.load_start + case.load.direction * v * (self.grid[1:] - 0.5 * dt)  # the leading axle's
+        self.active = axles.on_beam(self.grid)  # (steps + 1, A), at the step ends
+        self.profile = Profile(case.irregularities)(case.from_left(axles.positions(case, v, self.grid)))
+        # one set of modes: the beam's N, then every axle's own (VehicleModes), each stepped exactly
+        self.beam_op, own_op = StepOperators.over(modes.a, modes.omega2, dt), own.operators(dt)
+        self.op = op = SimpleNamespace(**{name: np.concatenate([getattr(self.beam_op, name), np.tile(own_op[name], A)])
+                                          for name in own_op})
+        self.times = np.asarray(times, float)
+        self.order = np.argsort(self.times, kind="stable")
+        self.snapshot_q = np.zeros((N, self.times.size))
+        self.snapshot_force = np.where(axles.on_beam(self.times), self.W, 0.0)
+        self.next = int(np.sum(self.times <= 0.0))  # the next snapshot, in time order
+        self.diagonal = np.array([op.qq, op.vv])
+        self.across = np.array([op.qv, op.vq])
+        self.state = np.zeros((2, N + A * own.count))
+        at_rest = own.coordinates(np.repeat(self.profile[0][:, None], len(vehicle.dofs), axis=1))  # on the profile
+        self.state[0, N:] = at_rest.ravel()
+        self.vehicle_states = np.zeros((steps + 1, 2, A * own.count))
+        self.vehicle_states[0] = self.state[:, N:]
+        self.dF = np.zeros((steps + 1, A))
+        self.increment = 0.0 if A == 1 else np.zeros(A)  # dF at the step ends, the latest
+        self.space = Workspace.of(modes, own, op, axles)
+
+    def blocks(self):
+        """(lo, hi) of every block of steps."""
+        return [(lo, min(self.steps, lo + STEP_BLOCK)) for lo in range(0, self.steps, STEP_BLOCK)]
+
+    def geometry(self, lo: int, hi: int) -> "Geometry":
+        return Geometry.over(self.modes, self.case, self.axles, self.grid, lo, hi, self.x_mid[lo],
+                             self.case.load.direction * self.v * self.dt, self.profile[lo + 1:hi + 1],
+                             self.active[lo + 1:hi + 1])
+
+    def advance(self, geometry: "Geometry", lo: int, hi: int) -> None:
+        """Take the steps lo .. hi - 1 over their ``geometry``."""
+        modes, axles, W, theta, dt, grid = self.modes, self.axles, self.W, self.theta, self.dt, self.grid
+        N, A = modes.count, axles.count
+        block = Block.over(geometry, modes, self.own, self.case, axles, self.op, theta, self.space)
         rows, weight, unit, known = block.rows, block.weight, block.unit, block.known
         start, share, solve = block.start, block.share, block.solve
+        single = A == 1
         if single:  # the step's scalars as Python floats
             rows, unit = rows[:, 0], unit[:, 0]
             known, share, start, solve = (x.ravel().tolist() for x in (known, share, start, solve))
         else:
             unit = unit.reshape(hi - lo, A, -1)
+        diagonal, across, state, increment = self.diagonal, self.across, self.state, self.increment
+        unilateral = self.case.load.vehicle.unilateral
+        times, order = self.times, self.order
+        next_snapshot = float(times[order[self.next]]) - 1e-9 * dt if self.next < times.size else np.inf
         for b, k in enumerate(range(lo, hi)):
             previous = state
             free = diagonal * state + across * state[::-1]
@@ -382,24 +393,52 @@ def march(modes: modal.ModeSet, case: Case, v: float, steps: int, times, theta: 
                 gap = start[b] @ increment - rows[b] @ free[0] - known[b]
                 previous_increment, increment = increment, solve[b] @ gap
                 if unilateral and (W + increment < 0.0).any():
-                    increment = lift_off(block.flexibility[b], gap, W, active[k + 1])  # the others feel them go
+                    increment = lift_off(block.flexibility[b], gap, W, self.active[k + 1])  # the others feel them go
                 held = theta * increment + share[b] * previous_increment
                 free += (held @ unit[b]).reshape(2, -1)
             state = free
-            vehicle_states[k + 1] = state[:, N:]
-            dF[k + 1] = increment
+            self.vehicle_states[k + 1] = state[:, N:]
+            self.dF[k + 1] = increment
             while (k + 1) * dt >= next_snapshot:  # a snapshot within this step
-                j = order[si]
+                j = order[self.next]
                 tau = min(max(times[j] - grid[k], 1e-300), dt)
-                snapshot_q[:, j] = within_step(modes, axles, W, previous[:, :N], block.phi_mid[:, :, b].T @
-                                               np.atleast_1d(held), grid[k], tau)
-                snapshot_force[j] += (previous_increment + (tau / dt) * (increment - previous_increment)) * \
-                    (snapshot_force[j] > 0)
-                si += 1
-                next_snapshot = float(times[order[si]]) - 1e-9 * dt if si < times.size else np.inf
-    z, _, acceleration = own.physical(vehicle_states.reshape(steps + 1, 2, A, own.count).transpose(0, 2, 1, 3), dF)
-    wheel, body = len(vehicle.dofs) - 1, 0
-    return March(grid, W + dF, z[..., wheel], z[..., body], acceleration[..., body], snapshot_q, snapshot_force)
+                self.snapshot_q[:, j] = within_step(modes, axles, W, previous[:, :N], block.phi_mid[:, :, b].T @
+                                                    np.atleast_1d(held), grid[k], tau)
+                self.snapshot_force[j] += (previous_increment + (tau / dt) * (increment - previous_increment)) * \
+                    (self.snapshot_force[j] > 0)
+                self.next += 1
+                next_snapshot = float(times[order[self.next]]) - 1e-9 * dt if self.next < times.size else np.inf
+        self.state, self.increment = state, increment
+
+    def result(self) -> March:
+        own, A, steps = self.own, self.axles.count, self.steps
+        modal_states = self.vehicle_states.reshape(steps + 1, 2, A, own.count).transpose(0, 2, 1, 3)
+        z, _, acceleration = own.physical(modal_states, self.dF)
+        wheel, body = len(self.case.load.vehicle.dofs) - 1, 0
+        return March(self.grid, self.W + self.dF, z[..., wheel], z[..., body], acceleration[..., body],
+                     self.snapshot_q, self.snapshot_force)
+
+
+def march(modes: modal.ModeSet, case: Case, v: float, steps: int, times, theta: float | None = None) -> March:
+    """One march in ``steps`` steps (:class:`Marcher`)."""
+    marcher = Marcher(modes, case, v, steps, times, theta)
+    for lo, hi in marcher.blocks():
+        marcher.advance(marcher.geometry(lo, hi), lo, hi)
+    return marcher.result()
+
+
+def marches(modes: modal.ModeSet, case: Case, v: float, steps: int, times) -> tuple[March, March]:
+    """The march in ``steps`` steps and Richardson's in steps / 2, block by block together: the
+    coarse steps' mid and end positions are the fine steps' end positions, so the coarse march
+    takes its shapes, residual flexibility and profile from the fine one's blocks, and its
+    weight steps as two fine ones composed (:meth:`Geometry.coarsened`), computing none of its
+    own (``steps`` is even, and so is every block but the last)."""
+    fine, coarse = Marcher(modes, case, v, steps, times), Marcher(modes, case, v, steps // 2, times)
+    for lo, hi in fine.blocks():
+        geometry = fine.geometry(lo, hi)
+        fine.advance(geometry, lo, hi)
+        coarse.advance(geometry.coarsened(fine.beam_op), lo // 2, hi // 2)
+    return fine.result(), coarse.result()
 
 
 def lift_off(flexibility, gap, W, active):
@@ -417,6 +456,49 @@ def lift_off(flexibility, gap, W, active):
         if not pulling.any():
             return increment
         lost = lost | pulling
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """What the steps lo .. hi - 1 take from the path, for A axles: the mode shapes at each
+    contact's mid positions (phi_mid) and end positions (phi_end), (A, N, block) each, 0 off the
+    beam; the weights' step from rest (weight_q, weight_v: (N, block)); the residual flexibility
+    between the contacts at the end positions (residual: (block, A, A)); the profile and whether
+    each axle is on the beam at the step ends ((block, A))."""
+
+    phi_mid: np.ndarray
+    phi_end: np.ndarray
+    weight_q: np.ndarray
+    weight_v: np.ndarray
+    residual: np.ndarray
+    profile: np.ndarray
+    active: np.ndarray
+
+    @classmethod
+    def over(cls, modes, case, axles, grid, lo, hi, x_mid, dx, profile, active) -> "Geometry":
+        """The steps lo .. hi - 1 of ``grid``, the leading axle's first mid position x_mid (from
+        the left end) and the contacts' travel per step dx (signed)."""
+        B, A, N = hi - lo, axles.count, modes.count
+        d = case.load.direction
+        # the shapes at the steps' mid and end positions, alternately on one grid of half steps
+        both = np.zeros((A, N, 2 * B))
+        for a, offset in enumerate(axles.offsets):
+            if active[:, a].any():
+                both[a] = line_shapes(modes, x_mid - d * offset, 0.5 * dx, 2 * B)
+        phi_mid, phi_end = both[:, :, 0::2], both[:, :, 1::2]
+        weight_q, weight_v = axles.weight_steps(modes, case.load.vehicle.weight, grid, lo, hi)
+        x_end = x_mid + 0.5 * dx + dx * np.arange(B)[:, None] - d * axles.offsets[None, :]  # (B, A)
+        return cls(phi_mid, phi_end, weight_q, weight_v, _residual(case, modes, x_end, phi_end), profile, active)
+
+    def coarsened(self, fine_op) -> "Geometry":
+        """The same stretch in steps twice as long: step m's mid position is the fine step 2m's
+        end and its end the fine step 2m + 1's; the weight over it is the fine step 2m's response
+        carried over the fine step 2m + 1 (``fine_op``, the beam's fine step) plus that step's."""
+        q0, v0 = self.weight_q[:, 0::2], self.weight_v[:, 0::2]
+        qq, qv, vq, vv = (x[:, None] for x in (fine_op.qq, fine_op.qv, fine_op.vq, fine_op.vv))
+        return Geometry(self.phi_end[:, :, 0::2], self.phi_end[:, :, 1::2],
+                        qq * q0 + qv * v0 + self.weight_q[:, 1::2], vq * q0 + vv * v0 + self.weight_v[:, 1::2],
+                        self.residual[1::2], self.profile[1::2], self.active[1::2])
 
 
 @dataclass(frozen=True)
@@ -447,43 +529,31 @@ class Block:
     solve: np.ndarray
 
     @classmethod
-    def over(cls, modes, own, case, axles, op, grid, lo, hi, x_mid, dx, theta, profile, active,
-             space: "Workspace") -> "Block":
-        """The block of steps lo .. hi - 1 of ``grid``, the leading axle's first mid position
-        x_mid (from the left end), the contacts' travel per step dx (signed), the profile at
-        each axle's step ends and whether it is on the beam there ((block, A) each); ``op``
-        the step's operators over every mode (beam and vehicles'). Its large arrays are views
-        of ``space``, valid until the next block."""
+    def over(cls, geometry: Geometry, modes, own, case, axles, op, theta, space: "Workspace") -> "Block":
+        """The block of the steps ``geometry`` covers; ``op`` the step's operators over every mode
+        (beam and vehicles'). Its large arrays are views of ``space``, valid until the next
+        block."""
         vehicle = case.load.vehicle
-        W, B, A, N = vehicle.weight, hi - lo, axles.count, modes.count
-        d = case.load.direction
-        # the shapes at the steps' mid and end positions, alternately on one grid of half steps
-        both = np.zeros((A, N, 2 * B))
-        for a, offset in enumerate(axles.offsets):
-            if active[:, a].any():
-                both[a] = line_shapes(modes, x_mid - d * offset, 0.5 * dx, 2 * B)
-        phi_mid, phi_end = both[:, :, 0::2], both[:, :, 1::2]
-        phi_mid *= active.T[:, None, :]  # an axle off the beam holds no force
-        weight_q, weight_v = axles.weight_steps(modes, W, grid, lo, hi)
-        x_end = x_mid + 0.5 * dx + dx * np.arange(B)[:, None] - d * axles.offsets[None, :]  # (B, A)
-        residual = _residual(case, modes, x_end, phi_end)  # (B, A, A)
+        active, W, A, N = geometry.active, vehicle.weight, axles.count, modes.count
+        B = active.shape[0]
+        phi_mid = geometry.phi_mid * active.T[:, None, :]  # an axle off the beam holds no force
         rows, unit, weight = space.rows[:B], space.unit[:B], space.weight[:B]
-        rows[:, :, :N] = phi_end.transpose(2, 0, 1)
+        rows[:, :, :N] = geometry.phi_end.transpose(2, 0, 1)
         mid_by_step = phi_mid.transpose(2, 0, 1)
         np.multiply(mid_by_step, op.qc[:N], out=unit[:, :, 0, :N])
         np.multiply(mid_by_step, op.vc[:N], out=unit[:, :, 1, :N])
         space.own_units(active)
         through = np.einsum("bai,bci->bac", rows, unit[:, :, 0])  # (B, A, A): w_c - z_w per unit held
-        known = np.einsum("bac,bc->ba", residual, W * active) + profile
+        known = np.einsum("bac,bc->ba", geometry.residual, W * active) + geometry.profile
         eye = np.eye(A)
-        flexibility = theta * through + residual
+        flexibility = theta * through + geometry.residual
         if not vehicle.rigid:
             flexibility = flexibility + eye / vehicle.k_contact
         # off the beam an axle's increment is 0: its row and column of the inverse vanish
         mask = active[:, :, None] & active[:, None, :]
         solve = np.linalg.inv(np.where(mask, flexibility, eye)) * mask
         share = (1.0 - theta) * active
-        weight[:, 0, :N], weight[:, 1, :N] = weight_q.T, weight_v.T
+        weight[:, 0, :N], weight[:, 1, :N] = geometry.weight_q.T, geometry.weight_v.T
         return cls(phi_mid, rows, weight, unit, known, share, -through * share[:, None, :], flexibility, solve)
 
 
@@ -607,7 +677,7 @@ def run(modes: modal.ModeSet, case: Case, v: float, x, times, steps: int, sample
     that is lost in either march is not extrapolated (the expansion in dt does not hold across
     a loss or a landing): the fine march stands, its estimate the whole difference."""
     counts = [modes.count, max(1, modes.count // 2), max(1, modes.count // 4)]
-    fine = march(modes, case, v, steps, times)
+    fine, coarse = marches(modes, case, v, steps, times) if richardson else (march(modes, case, v, steps, times), None)
     w_levels = snapshots(modes, case, v, x, times, fine, counts)
     w = w_levels[0]
     path = trace(case, v, fine, sample)
@@ -617,7 +687,6 @@ def run(modes: modal.ModeSet, case: Case, v: float, x, times, steps: int, sample
                 "held_share": held_share(case.load.vehicle)}
     if not richardson:
         return w, path, truncation, numerics
-    coarse = march(modes, case, v, steps // 2, times)
     w_coarse = snapshots(modes, case, v, x, times, coarse)[0]
     path_coarse = trace(case, v, coarse, sample)
     gain = 1.0 / (2.0**order - 1.0)
