@@ -18,7 +18,7 @@ same for every interval and every mode.
 >>> import numpy as np
 >>> rate = np.array([[0.01j, -0.02]]); e0 = np.zeros((1, 2)); coef = np.array([[1.0, 2.0]])
 >>> exact = (coef[:, :, None] * np.exp(e0[:, :, None] + rate[:, :, None] * np.arange(500))).sum(1).real
->>> bool(np.abs(grid_sum(coef, e0, rate, 500) - exact).max() < 2e-9 * 3)  # the bound: REACH^6 / 46080 of the terms' size, 3
+>>> bool(np.abs(grid_sum(coef, e0, rate, 500).T - exact).max() < 2e-9 * 3)  # the bound: REACH^6 / 46080 of the terms' size, 3
 True
 """
 from __future__ import annotations
@@ -43,17 +43,19 @@ def hermite_weights(points: int) -> np.ndarray:
 
 
 def grid_sum(coef: np.ndarray, e0: np.ndarray, rate: np.ndarray, count: int) -> np.ndarray:
-    """Re sum_m coef exp(e0 + rate j) for j < count: (..., N, count); e0 and rate are (N, m), coef
-    (..., N, m): several coefficient sets share the exponentials. Callers keep Re(e0 + rate j)
-    bounded over the grid (the segments' anchored terms do)."""
-    shape = coef.shape[:-1]
+    """Re sum_m coef exp(e0 + rate j) for j < count: (..., count, N), the grid point first (a
+    march reads one point's N values at a time); e0 and rate are (N, m), coef (..., N, m):
+    several coefficient sets share the exponentials. Callers keep Re(e0 + rate j) bounded over
+    the grid (the segments' anchored terms do)."""
+    shape = coef.shape[:-2]
+    N = coef.shape[-2]
     if count == 0:
-        return np.zeros(shape + (0,))
+        return np.zeros(shape + (0, N))
     largest = float(np.abs(rate).max())
     span = int(max(1, min(count, REACH / largest))) if largest > 0 else count
     if span < 4:  # too few points between nodes to gain: every point exactly
         j = np.arange(count)
-        return (coef[..., None] * np.exp(e0[:, :, None] + rate[:, :, None] * j)).sum(-2).real
+        return np.moveaxis((coef[..., None] * np.exp(e0[:, :, None] + rate[:, :, None] * j)).sum(-2).real, -1, -2)
     intervals = -(-count // span)
     # exp(rate S) to the i-th power by repeated products (a complex exponential costs 30 ns, a
     # product 2; the rounding grows as i eps, 1e-14 over the hundred nodes of a block)
@@ -65,5 +67,6 @@ def grid_sum(coef: np.ndarray, e0: np.ndarray, rate: np.ndarray, count: int) -> 
     data = np.stack([terms.sum(-2).real, (terms * scaled).sum(-2).real, (terms * scaled**2).sum(-2).real], -1)
     # (..., N, intervals, 6): each interval's (f0, f0', f0'', f1, f1', f1'')
     ends = np.concatenate([data[..., :-1, :], data[..., 1:, :]], axis=-1)
-    values = ends @ hermite_weights(span)  # (..., N, intervals, span)
-    return values.reshape(shape + (-1,))[..., :count]
+    # (span, 6) @ (..., intervals, 6, N) -> (..., intervals, span, N): the points in grid order
+    values = hermite_weights(span).T @ np.moveaxis(ends, -3, -1)
+    return values.reshape(shape + (-1, N))[..., :count, :]

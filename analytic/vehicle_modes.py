@@ -66,7 +66,7 @@ STEP_BLOCK = 1024
 
 
 def line_shapes(modes: modal.ModeSet, x_first: float, dx: float, count: int) -> np.ndarray:
-    """Mode shapes at the uniform grid x_first + b dx, b < count (from the left end): (N, count),
+    """Mode shapes at the uniform grid x_first + b dx, b < count (from the left end): (count, N),
     as :meth:`modal.ModeSet.shapes` gives them (to 1.4e-9 of the terms' size:
     :mod:`analytic.uniform_grid`), segment by segment along the grid; 0 off the beam (a train's
     axle before it enters or after it leaves: not clipped to the ends, which would shift the
@@ -74,7 +74,7 @@ def line_shapes(modes: modal.ModeSet, x_first: float, dx: float, count: int) -> 
     x = x_first + dx * np.arange(count)
     lo, hi = modes.segments[0].x0, modes.segments[-1].x1
     tol = 1e-12 * (hi - lo)
-    out = np.zeros((modes.count, count))
+    out = np.zeros((count, modes.count))
     for i, seg in enumerate(modes.segments):
         last = i == len(modes.segments) - 1
         inside = (x >= seg.x0 - (tol if i == 0 else 0.0)) & ((x <= seg.x1 + tol) if last else (x < seg.x1))
@@ -82,7 +82,7 @@ def line_shapes(modes: modal.ModeSet, x_first: float, dx: float, count: int) -> 
         if idx.size == 0:
             continue
         first, last = idx[0], idx[-1] + 1
-        out[:, first:last] = grid_sum(seg.c, seg.rho * (x[first] - seg.x0 - seg.anchor), seg.rho * dx, last - first)
+        out[first:last] = grid_sum(seg.c, seg.rho * (x[first] - seg.x0 - seg.anchor), seg.rho * dx, last - first)
     return out
 
 
@@ -204,13 +204,13 @@ def weight_part(modes: modal.ModeSet, path: list[Pass], P: float, t0: float, t1:
 
 def weight_steps(modes: modal.ModeSet, path: list[Pass], P: float, grid: np.ndarray, lo: int, hi: int):
     """The weight's contribution over each step k = lo .. hi - 1 (from rest at its start) to
-    (q, q') at its end: (N, hi - lo) each. Full steps on one segment are exp(e0 + s (t_k -
+    (q, q') at its end: (hi - lo, N) each. Full steps on one segment are exp(e0 + s (t_k -
     t_in)) times the precomputed step response, all at once; a step in which the weight
     changes segment is integrated exactly in parts (:func:`weight_part`)."""
     t0, t1 = grid[lo:hi], grid[lo + 1:hi + 1]
     dt = grid[1] - grid[0]
-    dq = np.zeros((modes.count, hi - lo))
-    dv = np.zeros((modes.count, hi - lo))
+    dq = np.zeros((hi - lo, modes.count))
+    dv = np.zeros((hi - lo, modes.count))
     straddles = np.zeros(hi - lo, bool)
     for p in path:
         inside = (t0 >= p.t_in) & (t1 <= p.t_out * (1 + 1e-12))
@@ -220,10 +220,10 @@ def weight_steps(modes: modal.ModeSet, path: list[Pass], P: float, grid: np.ndar
             first, last = idx[0], idx[-1] + 1
             # exp(e0 + s (t_k - t_in)): the shape terms at the step's start, along the uniform grid
             e0 = p.e0 + p.s * (t0[first] - p.t_in)
-            dq[:, first:last], dv[:, first:last] = grid_sum(P * np.array([p.step_q, p.step_v]), e0, p.s * dt,
+            dq[first:last], dv[first:last] = grid_sum(P * np.array([p.step_q, p.step_v]), e0, p.s * dt,
                                                             last - first)
     for b in np.flatnonzero(straddles):
-        dq[:, b], dv[:, b] = weight_part(modes, path, P, t0[b], t1[b])
+        dq[b], dv[b] = weight_part(modes, path, P, t0[b], t1[b])
     return dq, dv
 
 
@@ -277,8 +277,8 @@ class Axles:
         return case.load_start + case.load.direction * (v * np.asarray(t, float)[:, None] - self.offsets[None, :])
 
     def weight_steps(self, modes, W, grid, lo, hi):
-        """Every axle's weight over the steps lo .. hi - 1, summed: (N, hi - lo) each of q and q'."""
-        dq, dv = np.zeros((modes.count, hi - lo)), np.zeros((modes.count, hi - lo))
+        """Every axle's weight over the steps lo .. hi - 1, summed: (hi - lo, N) each of q and q'."""
+        dq, dv = np.zeros((hi - lo, modes.count)), np.zeros((hi - lo, modes.count))
         for (t_in, t_out), path in zip(self.windows, self.paths):
             if t_in < grid[hi] and t_out > grid[lo]:
                 q, qd = weight_steps(modes, path, W, grid, lo, hi)
@@ -402,8 +402,8 @@ class Marcher:
             while (k + 1) * dt >= next_snapshot:  # a snapshot within this step
                 j = order[self.next]
                 tau = min(max(times[j] - grid[k], 1e-300), dt)
-                self.snapshot_q[:, j] = within_step(modes, axles, W, previous[:, :N], block.phi_mid[:, :, b].T @
-                                                    np.atleast_1d(held), grid[k], tau)
+                self.snapshot_q[:, j] = within_step(modes, axles, W, previous[:, :N], np.atleast_1d(held) @
+                                                    block.phi_mid[:, b], grid[k], tau)
                 self.snapshot_force[j] += (previous_increment + (tau / dt) * (increment - previous_increment)) * \
                     (self.snapshot_force[j] > 0)
                 self.next += 1
@@ -461,8 +461,8 @@ def lift_off(flexibility, gap, W, active):
 @dataclass(frozen=True)
 class Geometry:
     """What the steps lo .. hi - 1 take from the path, for A axles: the mode shapes at each
-    contact's mid positions (phi_mid) and end positions (phi_end), (A, N, block) each, 0 off the
-    beam; the weights' step from rest (weight_q, weight_v: (N, block)); the residual flexibility
+    contact's mid positions (phi_mid) and end positions (phi_end), (A, block, N) each, 0 off the
+    beam; the weights' step from rest (weight_q, weight_v: (block, N)); the residual flexibility
     between the contacts at the end positions (residual: (block, A, A)); the profile and whether
     each axle is on the beam at the step ends ((block, A))."""
 
@@ -481,11 +481,11 @@ class Geometry:
         B, A, N = hi - lo, axles.count, modes.count
         d = case.load.direction
         # the shapes at the steps' mid and end positions, alternately on one grid of half steps
-        both = np.zeros((A, N, 2 * B))
+        both = np.zeros((A, 2 * B, N))
         for a, offset in enumerate(axles.offsets):
             if active[:, a].any():
                 both[a] = line_shapes(modes, x_mid - d * offset, 0.5 * dx, 2 * B)
-        phi_mid, phi_end = both[:, :, 0::2], both[:, :, 1::2]
+        phi_mid, phi_end = both[:, 0::2], both[:, 1::2]
         weight_q, weight_v = axles.weight_steps(modes, case.load.vehicle.weight, grid, lo, hi)
         x_end = x_mid + 0.5 * dx + dx * np.arange(B)[:, None] - d * axles.offsets[None, :]  # (B, A)
         return cls(phi_mid, phi_end, weight_q, weight_v, _residual(case, modes, x_end, phi_end), profile, active)
@@ -494,10 +494,10 @@ class Geometry:
         """The same stretch in steps twice as long: step m's mid position is the fine step 2m's
         end and its end the fine step 2m + 1's; the weight over it is the fine step 2m's response
         carried over the fine step 2m + 1 (``fine_op``, the beam's fine step) plus that step's."""
-        q0, v0 = self.weight_q[:, 0::2], self.weight_v[:, 0::2]
-        qq, qv, vq, vv = (x[:, None] for x in (fine_op.qq, fine_op.qv, fine_op.vq, fine_op.vv))
-        return Geometry(self.phi_end[:, :, 0::2], self.phi_end[:, :, 1::2],
-                        qq * q0 + qv * v0 + self.weight_q[:, 1::2], vq * q0 + vv * v0 + self.weight_v[:, 1::2],
+        q0, v0 = self.weight_q[0::2], self.weight_v[0::2]
+        qq, qv, vq, vv = fine_op.qq, fine_op.qv, fine_op.vq, fine_op.vv
+        return Geometry(self.phi_end[:, 0::2], self.phi_end[:, 1::2],
+                        qq * q0 + qv * v0 + self.weight_q[1::2], vq * q0 + vv * v0 + self.weight_v[1::2],
                         self.residual[1::2], self.profile[1::2], self.active[1::2])
 
 
@@ -505,7 +505,7 @@ class Geometry:
 class Block:
     """What the steps lo .. hi - 1 need, all known before they are taken, for A axles, on the
     state of the beam's N modes and the axles' own m each (:func:`march`): the shapes at the
-    contacts' mid positions (phi_mid: (A, N, block)); the contact rows (block, A, N + A m),
+    contacts' mid positions (phi_mid: (A, block, N)); the contact rows (block, A, N + A m),
     whose product with the modal coordinates is w_c - z_w at each contact's end position; the
     weights' step (block, 2, N + A m) and the response of every mode to a unit increment held
     at each contact (unit: (block, A, 2, N + A m)): down on the beam at the mid position, up
@@ -536,10 +536,10 @@ class Block:
         vehicle = case.load.vehicle
         active, W, A, N = geometry.active, vehicle.weight, axles.count, modes.count
         B = active.shape[0]
-        phi_mid = geometry.phi_mid * active.T[:, None, :]  # an axle off the beam holds no force
+        phi_mid = geometry.phi_mid * active.T[:, :, None]  # an axle off the beam holds no force
         rows, unit, weight = space.rows[:B], space.unit[:B], space.weight[:B]
-        rows[:, :, :N] = geometry.phi_end.transpose(2, 0, 1)
-        mid_by_step = phi_mid.transpose(2, 0, 1)
+        rows[:, :, :N] = geometry.phi_end.transpose(1, 0, 2)
+        mid_by_step = phi_mid.transpose(1, 0, 2)
         np.multiply(mid_by_step, op.qc[:N], out=unit[:, :, 0, :N])
         np.multiply(mid_by_step, op.vc[:N], out=unit[:, :, 1, :N])
         space.own_units(active)
@@ -553,7 +553,7 @@ class Block:
         mask = active[:, :, None] & active[:, None, :]
         solve = np.linalg.inv(np.where(mask, flexibility, eye)) * mask
         share = (1.0 - theta) * active
-        weight[:, 0, :N], weight[:, 1, :N] = geometry.weight_q.T, geometry.weight_v.T
+        weight[:, 0, :N], weight[:, 1, :N] = geometry.weight_q, geometry.weight_v
         return cls(phi_mid, rows, weight, unit, known, share, -through * share[:, None, :], flexibility, solve)
 
 
@@ -600,14 +600,14 @@ def within_step(modes, axles, W, previous, held_shape, t_start, tau):
 
 def _residual(case, modes, x, phi):
     """R(x_a, x_c) = G(x_a, x_c) - sum_j phi_j(x_a) phi_j(x_c) / omega_j^2, the left-out modes'
-    static flexibility between the contacts at x (B, A), with their shapes phi (A, N, B):
+    static flexibility between the contacts at x (B, A), with their shapes phi (A, B, N):
     (B, A, A), symmetric."""
     B, A = x.shape
     out = np.empty((B, A, A))
     for a in range(A):
         for c in range(a, A):
             pair = statics.green_pairs(case, x[:, c], x[:, a]) - \
-                np.einsum("nb,nb->b", phi[a], phi[c] / modes.omega2[:, None])
+                np.einsum("bn,bn->b", phi[a], phi[c] / modes.omega2)
             out[:, a, c] = out[:, c, a] = pair
     return out
 

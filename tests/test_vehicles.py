@@ -176,7 +176,7 @@ def test_the_march_shapes_and_weight_steps_are_the_exact_ones_along_the_path():
     x = case.to_left(-1.0)
     shapes = vehicle_modes.line_shapes(modes, x, dx, 1500)  # 2.1 m over the junction
     exact = modes.shapes(x + dx * np.arange(1500))
-    assert np.abs(shapes - exact).max() < 1e-8 * np.abs(exact).max()
+    assert np.abs(shapes.T - exact).max() < 1e-8 * np.abs(exact).max()
     v, dt = 83.33, 1.7e-5
     path = vehicle_modes.passes(modes, case, v, dt)
     grid = dt * np.arange(801)
@@ -184,8 +184,8 @@ def test_the_march_shapes_and_weight_steps_are_the_exact_ones_along_the_path():
     dq, dv = vehicle_modes.weight_steps(modes, path, W, grid, 0, 800)
     for k in (0, 1, 399, 799):
         q, qd = vehicle_modes.weight_part(modes, path, W, grid[k], grid[k + 1])
-        assert np.abs(dq[:, k] - q).max() < 1e-8 * np.abs(q).max()
-        assert np.abs(dv[:, k] - qd).max() < 1e-8 * np.abs(qd).max()
+        assert np.abs(dq[k] - q).max() < 1e-8 * np.abs(q).max()
+        assert np.abs(dv[k] - qd).max() < 1e-8 * np.abs(qd).max()
 
 
 @pytest.mark.parametrize("method", ["steady-state", "infinite", "half-beams", "homogeneous"])
