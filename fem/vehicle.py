@@ -218,16 +218,21 @@ class VehicleMarch:
         weights."""
         u, vel, acc = state
         a, co = self.alpha, self.co
-        Y = np.zeros((self.n, len(elements)))
-        for j, (e, shape) in enumerate(zip(elements, N)):
-            if loads[j]:
-                Y[:, j] = self.columns[j].of(int(e)) @ shape
+        if len(elements) == 1:  # one axle (on the beam throughout): its column alone
+            Y = (self.columns[0].of(int(elements[0])) @ N[0])[:, None]
+        else:
+            Y = np.zeros((self.n, len(elements)))
+            for j, (e, shape) in enumerate(zip(elements, N)):
+                if loads[j]:
+                    Y[:, j] = self.columns[j].of(int(e)) @ shape
         if a == 0.0:  # solve for u_(n+1) itself (fem.newmark's shortcut): one product fewer
             rhs = blas.dsbmv(BAND, 1.0, self.M_band, co.a0 * u + co.a2 * vel + co.a3 * acc)
             if self.C is not None:
                 rhs += blas.dsbmv(BAND, 1.0, self.C_band, co.a1 * u + co.a4 * vel + co.a5 * acc)
             u_star, _ = lapack.dpbtrs(self.chol, rhs, lower=0)
-            return u_star - u + Y @ loads, Y
+            u_star -= u
+            u_star += Y @ loads
+            return u_star, Y
         rhs = self.newmark.history(self.M, self.C, self.K, u, vel, acc, a)
         for e_old, N_old, force_old in zip(*old):
             if force_old:
@@ -368,9 +373,9 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
         N = shape[0][k + 1]
         u_loc = u + du_star
         if not vehicle.rigid:
-            w_c = np.einsum("ad,ad->a", N, u_loc[at]) * now
-            # contact a's deflection per unit increment at c: (1 + alpha) N_a . y_c (0 off the beam: y_c = 0)
-            coupling = (1 + a) * np.einsum("ad,adc->ac", N, Y[at])
+            # w_c and contact a's deflection per unit increment at c, (1 + alpha) N_a . y_c (0 off the beam)
+            w_c = (N * u_loc[at]).sum(axis=1) * now
+            coupling = (1 + a) * (N[:, :, None] * Y[at]).sum(axis=1)
             increment, own = run.springs(w_c, coupling, ridge[0][k + 1] * now, own, increment * on[k], now)
             wheel, body_z, body_a = own[:, own_n - 1], own[:, 0], own[:, 2 * own_n]
         else:  # one axle (cases.vehicle refuses a train of rigid contacts)
@@ -395,7 +400,7 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
             increment = np.array([increment_new])
             wheel = np.array([wheel_z])
             body_z, body_a = (own[:, 0], own[:, 2 * own_n]) if own_n else (wheel, -increment / vehicle.m_wheel)
-        u_new = u + du_star + (1 + a) * (Y @ increment)
+        u_new = u_loc + (1 + a) * (Y @ increment)
         a_new = newmark.acceleration(u_new, u, vel, acc)
         v_new = vel + dt * ((1 - gamma) * acc + gamma * a_new)
         for obs in observers:
