@@ -399,6 +399,27 @@ def test_a_train_of_vehicles_standing_still_is_refused_by_name():
         methods.run(train_case((0.0, BOGIE)), "global-modes", Run(0.0, (0.0,)))
 
 
+def test_the_cli_refuses_a_train_of_vehicles_out_of_order_in_one_line_with_exit_2(tmp_path, capsys):
+    from importlib import resources
+    from compare.cli import main
+    text = (resources.files("cases") / "vehicle_case_study_2.toml").read_text()
+    bad = tmp_path / "bad_train.toml"
+    bad.write_text(text.replace("k_contact = 2.0e9", "k_contact = 2.0e9\noffsets = [0.0, 19.0, 2.5]"))
+    assert main(["run", str(bad), "--method", "global-modes", "--v", "100", "--positions", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "vehicle.offsets" in err[0] and "19.0, 2.5" in err[0]
+
+
+def test_global_modes_under_a_vehicle_with_fewer_than_its_default_modes_warn_and_record_it():
+    case = train_case((0.0,))
+    result = methods.run(case, "global-modes", Run(100.0, (0.0,)))
+    default = result.numerics["modes"]
+    assert not [w for w in result.warnings if "under a vehicle" in w]
+    with pytest.warns(cases.ResolutionWarning, match="modes under a vehicle"):
+        fewer = methods.run(case, "global-modes", Run(100.0, (0.0,)), {"modes": default // 2})
+    assert any(f"fewer than its default {default}" in w for w in fewer.warnings)
+
+
 @pytest.mark.parametrize("method", VEHICLE_METHODS)
 def test_until_the_second_axle_enters_the_leading_axle_is_the_single_vehicle(method):
     """Causality: before the trailing axle reaches the beam, nothing of it can act on the leading
