@@ -394,6 +394,13 @@ def test_a_train_of_vehicles_that_cannot_be_solved_is_refused_by_name(change, me
         cases.from_dict(d)
 
 
+@pytest.mark.parametrize("offsets", [(0.0, float("nan")), (0.0, float("inf")), (0.0, True)])
+def test_a_vehicle_built_in_python_with_offsets_that_are_not_finite_numbers_is_refused(offsets):
+    from cases.vehicle import Vehicle
+    with pytest.raises(CaseError, match=r"vehicle.offsets\[1\]: must be a finite number"):
+        Vehicle(kind="mass", m_wheel=1000.0, k_contact=1e9, offsets=offsets)
+
+
 def test_a_train_of_vehicles_standing_still_is_refused_by_name():
     with pytest.raises(CaseError, match="vehicle.offsets: a train of vehicles passes"):
         methods.run(train_case((0.0, BOGIE)), "global-modes", Run(0.0, (0.0,)))
