@@ -42,6 +42,22 @@ def hermite_weights(points: int) -> np.ndarray:
                      0.5 * u3 - u4 + 0.5 * u5])
 
 
+def powers(e0: np.ndarray, rate: np.ndarray, count: int) -> np.ndarray:
+    """exp(e0 + rate i) for i < count, (m, count, N) from e0 and rate (N, m): the filled run
+    doubled by products, p[n:2n] = p[:n] exp(rate n) (a complex exponential costs 30 ns, a product
+    2; the rounding grows as (i + log2 i) eps, 2e-13 over a block's thousand points)."""
+    out = np.empty((rate.shape[1], count, rate.shape[0]), complex)
+    out[:, 0] = np.exp(e0).T
+    factor = np.exp(rate).T[:, None, :]
+    filled = 1
+    while filled < count:
+        take = min(filled, count - filled)
+        np.multiply(out[:, :take], factor, out=out[:, filled:filled + take])
+        filled += take
+        factor = factor * factor
+    return out
+
+
 def grid_sum(coef: np.ndarray, e0: np.ndarray, rate: np.ndarray, count: int) -> np.ndarray:
     """Re sum_m coef exp(e0 + rate j) for j < count: (..., count, N), the grid point first (a
     march reads one point's N values at a time); e0 and rate are (N, m), coef (..., N, m):
@@ -53,20 +69,23 @@ def grid_sum(coef: np.ndarray, e0: np.ndarray, rate: np.ndarray, count: int) -> 
         return np.zeros(shape + (0, N))
     largest = float(np.abs(rate).max())
     span = int(max(1, min(count, REACH / largest))) if largest > 0 else count
-    if span < 4:  # too few points between nodes to gain: every point exactly
-        j = np.arange(count)
-        return np.moveaxis((coef[..., None] * np.exp(e0[:, :, None] + rate[:, :, None] * j)).sum(-2).real, -1, -2)
+    by_term = np.swapaxes(coef, -1, -2)[..., :, None, :]  # (..., m, 1, N): the terms' sums are slab sums
+    if span < 2:  # no points between nodes to gain: every point exactly
+        exact = powers(e0, rate, count)
+        out = np.zeros(shape + (count, N))
+        for m in range(rate.shape[1]):
+            out += (by_term[..., m, :, :] * exact[m]).real
+        return out
     intervals = -(-count // span)
-    # exp(rate S) to the i-th power by repeated products (a complex exponential costs 30 ns, a
-    # product 2; the rounding grows as i eps, 1e-14 over the hundred nodes of a block)
-    powers = np.empty(rate.shape + (intervals + 1,), complex)
-    powers[:, :, 0] = np.exp(e0)
-    powers[:, :, 1:] = np.exp(rate * span)[:, :, None]
-    terms = coef[..., None] * np.cumprod(powers, axis=2)  # (..., N, m, nodes)
-    scaled = rate[:, :, None] * span  # d/du on an interval of unit length
-    data = np.stack([terms.sum(-2).real, (terms * scaled).sum(-2).real, (terms * scaled**2).sum(-2).real], -1)
-    # (..., N, intervals, 6): each interval's (f0, f0', f0'', f1, f1', f1'')
-    ends = np.concatenate([data[..., :-1, :], data[..., 1:, :]], axis=-1)
+    terms = by_term * powers(e0, rate * span, intervals + 1)  # (..., m, nodes, N)
+    scaled = (rate.T * span)[:, None, :]  # d/du on an interval of unit length
+    data = np.empty(shape + (intervals + 1, 3, N))  # f, f', f'' at the nodes
+    for derivative in range(3):
+        if derivative:
+            terms *= scaled
+        data[..., derivative, :] = terms.sum(-3).real
+    # (..., intervals, 6, N): each interval's (f0, f0', f0'', f1, f1', f1'')
+    ends = np.concatenate([data[..., :-1, :, :], data[..., 1:, :, :]], axis=-2)
     # (span, 6) @ (..., intervals, 6, N) -> (..., intervals, span, N): the points in grid order
-    values = hermite_weights(span).T @ np.moveaxis(ends, -3, -1)
+    values = hermite_weights(span).T @ ends
     return values.reshape(shape + (-1, N))[..., :count, :]
