@@ -76,8 +76,8 @@ def wheel_step(case: Case, dt: float, method: str) -> tuple[str, ...]:
 # The contact's ringing may drift by at most this phase (rad) over a vehicle's passage in a
 # Newmark march (average acceleration: a period error of (omega dt)^2 / 12, so a drift of
 # omega T (omega dt)^2 / 12 over the passage T), omega the estimate of
-# cases.vehicle.contact_frequency (475 Hz on case study 2, where about 700 Hz rings: the true
-# drift is some 3 times the estimate). Measured with case study 2's vehicle, FE against global
+# cases.vehicle.contact_frequency (475 Hz on case study 2, where 830 and 980 Hz ring: the true
+# drift is some 5 times the estimate). Measured with case study 2's vehicle, FE against global
 # modes: an estimated 0.020 rad (200 m/s, 200 m, h = 0.058 m) left 1.2e-2 of the force's range,
 # 0.006 rad (83.3 m/s, 80 m, h = 0.0625 m) 2.2e-3.
 RINGING_DRIFT = 0.01

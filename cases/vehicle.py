@@ -181,11 +181,18 @@ def contact_frequency(case) -> float:
     """The highest frequency the vehicle's contact rings at (rad/s), which its steps must resolve.
 
     * Spring: the rail vibrating against the contact spring (the P1 resonance). At high frequency
-      the wheel barely moves and the rail's point stiffness, |K| = 4 sqrt(2) EI lambda^3 for a
-      bending wavenumber lambda, with lambda^4 = mu omega^2 / EI, grows until it matches k_c:
-      lambda_c = (k_c / (4 sqrt(2) EI))^(1/3), omega = lambda_c^2 sqrt(EI / mu) (475 Hz for case
-      study 2's rails and 2e9 N/m; its runs ring at about 700 Hz). At least the wheel on the spring,
-      sqrt(k_c / m_w).
+      the wheel barely moves, and the rail's point stiffness grows with the bending wavenumber
+      lambda (lambda^4 = mu omega^2 / EI, the foundation negligible there): the infinite beam's
+      receptance is -(1 + i) / (4 EI lambda^3), so |K| = 2 sqrt(2) EI lambda^3. The estimate is
+      where twice that, 4 sqrt(2) EI lambda^3, matches k_c: lambda_c = (k_c / (4 sqrt(2)
+      EI))^(1/3), omega = lambda_c^2 sqrt(EI / mu), 2^(-2/3) of the frequency where |K| = k_c.
+      On case study 2 (2e9 N/m) that is 475 Hz against 754 Hz, and its runs ring at 830 and 980
+      Hz (the contact force's spectrum over 0.4 to 2.0 s at 300 km/h). On an infinite beam the
+      P1 root of k_c + K = 0 is 653 Hz at half of critical damping (radiation), and the finite
+      undamped beam rings in its modes near it. The estimate stays as it is: the step and mesh
+      fractions that use it (vehicle_modes.HELD_STEP_FRACTION, fem.solve.CONTACT_STEP_FRACTION,
+      resolution.RINGING_DRIFT and PASSING_RATIO) were measured against it, so a run's actual
+      ringing is about 1.7 times this. At least the wheel on the spring, sqrt(k_c / m_w).
     * Rigid: the wheel on the stiffest segment's static point stiffness 8 EI beta^3 (Hetenyi's
       2 k / beta), sqrt(8 EI beta^3 / m_w).
     """
