@@ -5,14 +5,22 @@ its steps, and the contact force's extremes more than 20 m from the ends; then t
 between the two methods' contact forces there, as a fraction of its range. Targets: each method
 under 5 s on this machine. ``python benchmarks/vehicles.py [METHOD...]`` (default both; the FE
 at its default mesh and step takes about half an hour).
+
+The global modes also run at the settings the issue's 1 % would allow: the constant force's
+modes (half the vehicle default) and twice the default step, timed and compared with the
+default run. The default run is the reference there: against a run with twice its modes and
+half its step (2032 modes, dt = 8.4e-6 s; 62 s) it was 2.9e-4 of the force's range off on
+2026-12-15, the fast settings 3.1e-3.
 """
 import sys
 import time
+import warnings
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
 
 import cases  # noqa: E402
+from analytic import vehicle_modes  # noqa: E402
 from compare import methods, vehicles  # noqa: E402
 
 SPEED = 83.33  # 300 km/h
@@ -32,11 +40,28 @@ def main():
                           if key in result.numerics)
         print(f"{name}: {elapsed:.1f} s (dt {result.numerics['dt']:.3g} s, {sizes}); {vehicles.describe(summary)}")
         traces[name] = result.vehicle
+        if name == "global-modes":
+            fast_settings(case, run, result, ends)
     if len(traces) == 2:
         (a, ta), (b, tb) = traces.items()
         diff = vehicles.force_difference(ta, tb, ends)
         print(f"{a} vs {b}: contact force within {diff:.2e} of its range (> 20 m from the ends)")
     print("targets: each method under 5 s")
+
+
+def fast_settings(case, run, default, ends):
+    """The global modes at the constant force's modes and twice the default step, against the
+    default run (ten times as accurate: the module's docstring)."""
+    modes = default.numerics["modes"] // vehicle_modes.VEHICLE_MODE_FACTOR
+    dt = 2.0 * default.numerics["dt"]
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():  # fewer modes than the vehicle default warn: meant here
+        warnings.simplefilter("ignore")
+        fast = methods.solve(case, "global-modes", v=run.v, positions=run.positions, modes=modes, dt=dt)
+    elapsed = time.perf_counter() - t0
+    diff = vehicles.force_difference(fast.vehicle, default.vehicle, ends)
+    print(f"global-modes at {modes} modes and dt {dt:.3g} s: {elapsed:.1f} s, contact force within {diff:.2e} "
+          "of its range of the default run (> 20 m from the ends)")
 
 
 if __name__ == "__main__":
