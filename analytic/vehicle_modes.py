@@ -48,6 +48,7 @@ train solves it again without the contacts that would pull (:func:`lift_off`).
 """
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from types import SimpleNamespace
 
@@ -419,11 +420,27 @@ class Marcher:
                      self.snapshot_q, self.snapshot_force)
 
 
+def prefetched(marcher: Marcher):
+    """(lo, hi, geometry) of the marcher's blocks in order, the next block's geometry made in a
+    worker thread while the caller marches the current one. The geometry is large array
+    arithmetic (numpy releases the GIL there) and reads only what the marcher fixed at its
+    start; the march is a Python loop of small products. So the two overlap on two cores, and
+    the numbers are the same as made one after the other."""
+    blocks = marcher.blocks()
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        coming = pool.submit(marcher.geometry, *blocks[0]) if blocks else None
+        for i, (lo, hi) in enumerate(blocks):
+            geometry = coming.result()
+            if i + 1 < len(blocks):
+                coming = pool.submit(marcher.geometry, *blocks[i + 1])
+            yield lo, hi, geometry
+
+
 def march(modes: modal.ModeSet, case: Case, v: float, steps: int, times, theta: float | None = None) -> March:
     """One march in ``steps`` steps (:class:`Marcher`)."""
     marcher = Marcher(modes, case, v, steps, times, theta)
-    for lo, hi in marcher.blocks():
-        marcher.advance(marcher.geometry(lo, hi), lo, hi)
+    for lo, hi, geometry in prefetched(marcher):
+        marcher.advance(geometry, lo, hi)
     return marcher.result()
 
 
@@ -434,8 +451,7 @@ def marches(modes: modal.ModeSet, case: Case, v: float, steps: int, times) -> tu
     weight steps as two fine ones composed (:meth:`Geometry.coarsened`), computing none of its
     own (``steps`` is even, and so is every block but the last)."""
     fine, coarse = Marcher(modes, case, v, steps, times), Marcher(modes, case, v, steps // 2, times)
-    for lo, hi in fine.blocks():
-        geometry = fine.geometry(lo, hi)
+    for lo, hi, geometry in prefetched(fine):
         fine.advance(geometry, lo, hi)
         coarse.advance(geometry.coarsened(fine.beam_op), lo // 2, hi // 2)
     return fine.result(), coarse.result()

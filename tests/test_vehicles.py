@@ -376,6 +376,31 @@ def train_case(offsets, segments=SHORT_TRAIN_TRACK, v=100.0, irregularities=(), 
                         irregularities=irregularities)
 
 
+def test_the_march_with_its_geometry_made_ahead_in_a_thread_is_the_march_made_block_after_block():
+    """vehicle_modes.prefetched makes the next block's geometry in a worker thread: a race on
+    the marcher's state would show as a difference from the same blocks made and marched one
+    after the other (a train over a dip, several blocks, both Richardson levels)."""
+    from analytic import global_modes, vehicle_modes
+    case = train_case((0.0, BOGIE), irregularities=[{"kind": "cosine_dip", "position": 0.0, "length": 2.0,
+                                                     "depth": 0.002}])
+    modes = global_modes.damped_modes(case, 60).modes
+    steps = 4 * vehicle_modes.STEP_BLOCK + 38  # several blocks and a short last one
+    times = [0.05, 0.2]
+    fine, coarse = vehicle_modes.marches(modes, case, 100.0, steps, times)
+    one, other = vehicle_modes.Marcher(modes, case, 100.0, steps, times), \
+        vehicle_modes.Marcher(modes, case, 100.0, steps // 2, times)
+    for lo, hi in one.blocks():
+        geometry = one.geometry(lo, hi)
+        one.advance(geometry, lo, hi)
+        other.advance(geometry.coarsened(one.beam_op), lo // 2, hi // 2)
+    for threaded, sequential in ((fine, one.result()), (coarse, other.result())):
+        assert np.array_equal(threaded.force, sequential.force)
+        assert np.array_equal(threaded.body_acceleration, sequential.body_acceleration)
+        assert np.array_equal(threaded.snapshot_q, sequential.snapshot_q)
+    single = vehicle_modes.march(modes, case, 100.0, steps, times)
+    assert np.array_equal(single.force, fine.force)
+
+
 @pytest.mark.parametrize("change, message", [
     ({"offsets": []}, "vehicle.offsets: must list at least one axle"),
     ({"offsets": [1.0, 3.5]}, "vehicle.offsets: the leading axle must be at offset 0"),
