@@ -429,7 +429,10 @@ class GlobalModes(Method):
                         numerics={"modes": count, "points": options["points"], "static_correction": True,
                                   "n_below_kmax": found.n_below_kmax, "sample": options["sample"], **numerics},
                         warnings=resolution.modes(case, run.v, count, case.length, METHOD) + fewer +
-                        resolution.time_step(case, run.v, numerics["dt"], METHOD))
+                        resolution.time_step(case, run.v, numerics["dt"], METHOD) +
+                        (resolution.contact_force_change(numerics["force_change"], numerics["dt"],
+                                                         numerics["force_change_exclude"], METHOD)
+                         if "force_change" in numerics else ()))
 
     def _envelope(self, case, v, options, t_first, t_last):
         count = options["modes"] or default_modes(case, v)

@@ -56,6 +56,7 @@ import numpy as np
 import scipy.linalg
 
 from cases import Case, default_step_bound
+from cases.load import DEFAULT_SWEEP_EXCLUDE
 from cases.vehicle import Profile, Trace, axle_windows, contact_frequency, passage_time
 
 from . import duhamel, modal, statics
@@ -713,17 +714,32 @@ def run(modes: modal.ModeSet, case: Case, v: float, x, times, steps: int, sample
                     for name in Trace.FIELDS}
     lost = case.load.vehicle.unilateral and any(f.contact_lost or c.contact_lost for f, c in pairs)
     numerics["richardson"] = not lost
-    numerics["force_change"] = max(_force_change(f, c, gain) for f, c in pairs)
+    exclude = support_margin(case)
+    ends = (0.0, case.length)  # the march's traces: x from the left end
+    numerics["force_change"] = max(_force_change(f, c, gain, ends, exclude) for f, c in pairs)
+    numerics["force_change_exclude"] = exclude
     if lost:  # the expansion in dt does not hold across the contact's losses and landings
         return w, path, truncation + time_part * (2.0**order - 1.0), numerics
     return (w + gain * (w - w_coarse), path.with_fields(**extrapolated), truncation + time_part, numerics)
 
 
-def _force_change(fine: Trace, coarse: Trace, gain: float) -> float:
-    """Richardson's correction of one axle's contact force, a fraction of its range."""
-    force_range = np.ptp(fine.contact_force)
-    return float(np.abs(fine.contact_force - coarse.contact_force).max() * gain / force_range) \
-        if force_range > 0 else 0.0
+def support_margin(case: Case) -> float:
+    """How far from the supports (m) a contact force is judged: the sweeps' 20 m
+    (cases.load.DEFAULT_SWEEP_EXCLUDE), at most a quarter of a short beam. With pinned ends the
+    wheel is forced back to w = 0 in the last half metre and F spikes to ~10 W, and an axle's
+    exit there rings through the axles behind it."""
+    return min(DEFAULT_SWEEP_EXCLUDE, 0.25 * case.length)
+
+
+def _force_change(fine: Trace, coarse: Trace, gain: float, ends, exclude: float) -> float:
+    """Richardson's correction of one axle's contact force, a fraction of its range, over its
+    samples more than ``exclude`` m from the ends (x from the left end, like ``ends``)."""
+    keep = (fine.x > ends[0] + exclude) & (fine.x < ends[1] - exclude)
+    if not keep.any():
+        return 0.0
+    force_range = np.ptp(fine.contact_force[keep])
+    change = np.abs(fine.contact_force - coarse.contact_force)[keep]
+    return float(change.max() * gain / force_range) if force_range > 0 else 0.0
 
 
 def trace(case: Case, v: float, result: March, sample: float) -> Trace:

@@ -73,6 +73,31 @@ def wheel_step(case: Case, dt: float, method: str) -> tuple[str, ...]:
     return ()
 
 
+
+# A stepped vehicle run whose contact force changes by more than this fraction of its range
+# between dt and 2 dt (Richardson's correction, away from the supports) warns: the step does not
+# resolve the contact's ringing over the passage, and the extrapolation is no longer in its
+# asymptotic range. Measured by global modes at their default step, more than 20 m from the
+# supports: case study 2 at 300 km/h, one axle 2.4e-3 (its force within 2.9e-4 of a run with
+# twice the modes and half the step); a coach there (axles at 0, 2.5, 19, 21.5 m), whose trailing
+# axles' entries at the pinned end set the undamped track ringing, 2.5e-2 to 3.9e-2, its force
+# 2.0e-2 off that run, while the same coach at half the step came within 2.3e-4 of it. One axle
+# on 30 m + 30 m at 100 m/s (15 m from the supports): 2.2e-3 at the default step, its force
+# within 2.6e-4 of a run with 400 modes and dt = 4e-6 s; 3.4e-2 at four times the step, 2.4e-2 off.
+RICHARDSON_FORCE_CHANGE = 1e-2
+
+
+def contact_force_change(change: float, dt: float, exclude: float, method: str) -> tuple[str, ...]:
+    """A contact force that Richardson's step from 2 dt to dt changes by more than
+    RICHARDSON_FORCE_CHANGE of its range (``change``, samples more than ``exclude`` m from the
+    supports)."""
+    if change > RICHARDSON_FORCE_CHANGE:
+        return (f"{method}: the contact force changes by {change:.2g} of its range between dt = {2 * dt:g} s and "
+                f"{dt:g} s (Richardson's correction, more than {exclude:g} m from the supports; at most "
+                f"{RICHARDSON_FORCE_CHANGE:g}): the step does not resolve the contact's ringing over this "
+                f"passage; dt = {dt / 2:g} s would",)
+    return ()
+
 # The contact's ringing may drift by at most this phase (rad) over a vehicle's passage in a
 # Newmark march (average acceleration: a period error of (omega dt)^2 / 12, so a drift of
 # omega T (omega dt)^2 / 12 over the passage T), omega the estimate of

@@ -365,6 +365,29 @@ def test_a_deep_short_dip_at_speed_throws_the_wheel_off_the_rail():
     assert -0.3 < -10.0 + 40.0 * first[0] < 0.0  # it lets go in the dip's first half (x from the first change)
 
 
+def test_a_step_that_richardson_changes_by_percents_warns_and_its_force_is_off_by_percents():
+    """Global modes: the contact force's change between dt and 2 dt away from the supports is
+    Richardson's estimate of the step's error; above cases.resolution.RICHARDSON_FORCE_CHANGE
+    the run warns and records it. Judged against a run with a quarter of the default step: the
+    default step stays under the bound and within it of that run; four times the step warns, and
+    its force is then really off by more than half the bound."""
+    from cases.resolution import RICHARDSON_FORCE_CHANGE
+    from compare.vehicles import force_difference
+    case = vehicle_case()
+    ends, exclude = (case.from_left(0.0), case.from_left(case.length)), 15.0  # a quarter of the beam
+    default = methods.solve(case, "global-modes", v=100.0, positions=(0.0,))
+    dt = default.numerics["dt"]
+    reference = methods.solve(case, "global-modes", v=100.0, positions=(0.0,), dt=dt / 4)
+    assert default.numerics["force_change"] < RICHARDSON_FORCE_CHANGE
+    assert not any("Richardson's correction" in w for w in default.warnings)
+    assert force_difference(reference.vehicle, default.vehicle, ends, exclude) < RICHARDSON_FORCE_CHANGE
+    with pytest.warns(UserWarning, match="Richardson's correction"):
+        coarse = methods.solve(case, "global-modes", v=100.0, positions=(0.0,), dt=4 * dt)
+    assert coarse.numerics["force_change"] > RICHARDSON_FORCE_CHANGE
+    assert any("Richardson's correction" in w for w in coarse.warnings)
+    assert force_difference(reference.vehicle, coarse.vehicle, ends, exclude) > 0.5 * RICHARDSON_FORCE_CHANGE
+
+
 # -- a train of vehicles: one per axle -------------------------------------------------------
 BOGIE = 2.5  # m, a bogie's axle spacing
 SHORT_TRAIN_TRACK = ((15.0, 20e6), (15.0, 40e6))
