@@ -48,6 +48,8 @@ train solves it again without the contacts that would pull (:func:`lift_off`).
 """
 from __future__ import annotations
 
+import multiprocessing
+import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from types import SimpleNamespace
@@ -421,13 +423,31 @@ class Marcher:
                      self.snapshot_q, self.snapshot_force)
 
 
-def prefetched(marcher: Marcher):
-    """(lo, hi, geometry) of the marcher's blocks in order, the next block's geometry made in a
-    worker thread while the caller marches the current one. The geometry is large array
-    arithmetic (numpy releases the GIL there) and reads only what the marcher fixed at its
-    start; the march is a Python loop of small products. So the two overlap on two cores, and
-    the numbers are the same as made one after the other."""
+# Whether a march may make its next block's geometry in a worker thread (see geometry_thread);
+# a parallel test run's workers set it off (tests/conftest.py).
+GEOMETRY_THREAD = True
+
+
+def geometry_thread() -> bool:
+    """Whether the geometry's worker thread can pay: more than one core, and this process not
+    itself one of a pool's workers (a sweep's), whose siblings already fill the cores. Case
+    study 2 at 300 km/h alone: 12.7 to 14.2 s with it, 18.7 to 20.6 s without; two runs at once
+    gained nothing (10.1 to 11.8 s against 9.8 to 11.1 s)."""
+    return GEOMETRY_THREAD and (os.cpu_count() or 1) > 1 and multiprocessing.parent_process() is None
+
+
+def prefetched(marcher: Marcher, ahead: bool | None = None):
+    """(lo, hi, geometry) of the marcher's blocks in order. With ``ahead`` (default
+    :func:`geometry_thread`) the next block's geometry is made in a worker thread while the
+    caller marches the current one: the geometry is large array arithmetic (numpy releases the
+    GIL there) and reads only what the marcher fixed at its start, the march a Python loop of
+    small products, so the two overlap on two cores, and the numbers are the same as made one
+    after the other."""
     blocks = marcher.blocks()
+    if not (geometry_thread() if ahead is None else ahead):
+        for lo, hi in blocks:
+            yield lo, hi, marcher.geometry(lo, hi)
+        return
     with ThreadPoolExecutor(max_workers=1) as pool:
         coming = pool.submit(marcher.geometry, *blocks[0]) if blocks else None
         for i, (lo, hi) in enumerate(blocks):

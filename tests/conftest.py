@@ -8,6 +8,13 @@ for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 from hypothesis import HealthCheck, settings
 
+# For the same reason a parallel run's workers march the global modes' vehicles without the
+# geometry's worker thread (analytic.vehicle_modes.geometry_thread; its own test asks for it).
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    from analytic import vehicle_modes
+
+    vehicle_modes.GEOMETRY_THREAD = False
+
 settings.register_profile("ci", derandomize=True, max_examples=25, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow], print_blob=True)
 settings.register_profile("deep", max_examples=500, deadline=None,

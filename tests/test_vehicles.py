@@ -409,19 +409,20 @@ def test_the_march_with_its_geometry_made_ahead_in_a_thread_is_the_march_made_bl
     modes = global_modes.damped_modes(case, 60).modes
     steps = 4 * vehicle_modes.STEP_BLOCK + 38  # several blocks and a short last one
     times = [0.05, 0.2]
-    fine, coarse = vehicle_modes.marches(modes, case, 100.0, steps, times)
-    one, other = vehicle_modes.Marcher(modes, case, 100.0, steps, times), \
-        vehicle_modes.Marcher(modes, case, 100.0, steps // 2, times)
-    for lo, hi in one.blocks():
-        geometry = one.geometry(lo, hi)
-        one.advance(geometry, lo, hi)
-        other.advance(geometry.coarsened(one.beam_op), lo // 2, hi // 2)
-    for threaded, sequential in ((fine, one.result()), (coarse, other.result())):
+
+    def pair(ahead):
+        fine, coarse = (vehicle_modes.Marcher(modes, case, 100.0, n, times) for n in (steps, steps // 2))
+        for lo, hi, geometry in vehicle_modes.prefetched(fine, ahead=ahead):
+            fine.advance(geometry, lo, hi)
+            coarse.advance(geometry.coarsened(fine.beam_op), lo // 2, hi // 2)
+        return fine.result(), coarse.result()
+
+    for threaded, sequential in zip(pair(True), pair(False)):
         assert np.array_equal(threaded.force, sequential.force)
         assert np.array_equal(threaded.body_acceleration, sequential.body_acceleration)
         assert np.array_equal(threaded.snapshot_q, sequential.snapshot_q)
-    single = vehicle_modes.march(modes, case, 100.0, steps, times)
-    assert np.array_equal(single.force, fine.force)
+    assert np.array_equal(vehicle_modes.march(modes, case, 100.0, steps, times).force,
+                          vehicle_modes.marches(modes, case, 100.0, steps, times)[0].force)
 
 
 @pytest.mark.parametrize("change, message", [
