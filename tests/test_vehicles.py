@@ -59,14 +59,24 @@ def test_bad_vehicle_values_name_the_field_and_the_value(field, value):
         cases.from_dict(d)
 
 
-def test_the_cli_refuses_a_bad_vehicle_in_one_line_with_exit_2(tmp_path, capsys):
+def cli_refusal(tmp_path, capsys, case_file, old, new, command):
+    """stderr's lines of the CLI ``command`` (its file argument the bundled ``case_file`` with
+    ``old`` replaced by ``new``) after asserting it exits with status 2."""
     from importlib import resources
     from compare.cli import main
-    text = (resources.files("cases") / "vehicle_case_study_2.toml").read_text()
-    bad = tmp_path / "bad_vehicle.toml"
-    bad.write_text(text.replace("m_wheel = 1800.0", "m_wheel = -1800.0"))
-    assert main(["run", str(bad), "--method", "global-modes", "--v", "100", "--positions", "0"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
+    text = (resources.files("cases") / case_file).read_text()
+    assert old in text
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace(old, new))
+    assert main([command[0], str(bad), *command[1:]]) == 2
+    return capsys.readouterr().err.strip().splitlines()
+
+
+RUN = ("run", "--method", "global-modes", "--v", "100", "--positions", "0")
+
+
+def test_the_cli_refuses_a_bad_vehicle_in_one_line_with_exit_2(tmp_path, capsys):
+    err = cli_refusal(tmp_path, capsys, "vehicle_case_study_2.toml", "m_wheel = 1800.0", "m_wheel = -1800.0", RUN)
     assert len(err) == 1 and "vehicle.m_wheel" in err[0] and "-1800" in err[0]
 
 
@@ -107,13 +117,8 @@ def test_an_fe_run_slower_than_its_mesh_was_made_for_warns_of_the_element_passin
 
 
 def test_the_cli_refuses_a_bad_sweep_track_in_one_line_with_exit_2(tmp_path, capsys):
-    from importlib import resources
-    from compare.cli import main
-    text = (resources.files("cases") / "sweep_vehicle_case_study_2.toml").read_text()
-    bad = tmp_path / "bad_tracks.toml"
-    bad.write_text(text.replace('tracks = ["case_study_2",', 'tracks = ["no_such_track",'))
-    assert main(["sweep", str(bad), "--out", str(tmp_path / "out")]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
+    err = cli_refusal(tmp_path, capsys, "sweep_vehicle_case_study_2.toml", 'tracks = ["case_study_2",',
+                      'tracks = ["no_such_track",', ("sweep", "--out", str(tmp_path / "out")))
     assert len(err) == 1 and "no_such_track" in err[0]
 
 
@@ -456,13 +461,8 @@ def test_a_train_of_vehicles_standing_still_is_refused_by_name():
 
 
 def test_the_cli_refuses_a_train_of_vehicles_out_of_order_in_one_line_with_exit_2(tmp_path, capsys):
-    from importlib import resources
-    from compare.cli import main
-    text = (resources.files("cases") / "vehicle_case_study_2.toml").read_text()
-    bad = tmp_path / "bad_train.toml"
-    bad.write_text(text.replace("k_contact = 2.0e9", "k_contact = 2.0e9\noffsets = [0.0, 19.0, 2.5]"))
-    assert main(["run", str(bad), "--method", "global-modes", "--v", "100", "--positions", "0"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
+    err = cli_refusal(tmp_path, capsys, "vehicle_case_study_2.toml", "k_contact = 2.0e9",
+                      "k_contact = 2.0e9\noffsets = [0.0, 19.0, 2.5]", RUN)
     assert len(err) == 1 and "vehicle.offsets" in err[0] and "19.0, 2.5" in err[0]
 
 
