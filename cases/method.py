@@ -102,7 +102,7 @@ class NotApplicable(CaseError):
 class Option:
     """One numerical setting of a method.
 
-    ``kind``: ``int`` (>= ``minimum``), ``float`` (within ``minimum`` .. ``maximum``;
+    ``kind``: ``int`` (>= ``minimum``, <= ``maximum`` if given), ``float`` (within ``minimum`` .. ``maximum``;
     ``positive`` excludes 0), ``bool`` (true booleans only; the CLI's ``true``/``false``
     are converted by :meth:`parse`) or ``choice`` (one of ``choices``).
     """
@@ -131,7 +131,7 @@ class Option:
         if self.kind == "choice":
             return "one of " + ", ".join(self.choices)
         if self.kind == "int":
-            return f"an integer >= {self.minimum:g}"
+            return f"an integer >= {self.minimum:g}" + (f" and <= {self.maximum:g}" if self.maximum is not None else "")
         if self.positive:
             return "a positive number" + (f" <= {self.maximum:g}" if self.maximum is not None else "")
         lo = "-inf" if self.minimum is None else f"{self.minimum:g}"
@@ -165,7 +165,7 @@ class Option:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise bad
         if self.kind == "int":
-            if int(value) != value or value < self.minimum:
+            if int(value) != value or value < self.minimum or (self.maximum is not None and value > self.maximum):
                 raise bad
             return int(value)
         if (self.positive and value <= 0) or (self.minimum is not None and value < self.minimum) \

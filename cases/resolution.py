@@ -108,17 +108,57 @@ def contact_force_change(change: float, dt: float, exclude: float, method: str) 
 RINGING_DRIFT = 0.01
 
 
-def ringing_drift(case: Case, v: float, dt: float, method: str) -> tuple[str, ...]:
-    """A Newmark march's phase drift of the contact's ringing over the passage."""
+def pade_phase_error(stages: int) -> float:
+    """The phase error constant of the (s, s) Pade approximant of exp(i theta), the amplification
+    of an s-stage Gauss-Legendre step (s = 1: the trapezoidal rule, Newmark's average
+    acceleration): arg R(i theta) = theta - C_s theta^(2 s + 1) + ..., C_s = (s!)^2 / ((2 s)!
+    (2 s + 1)!): 1/12, 1/720, 1/100800.
+
+    >>> [round(1 / pade_phase_error(s)) for s in (1, 2, 3)]
+    [12, 720, 100800]
+    """
+    return math.factorial(stages) ** 2 / (math.factorial(2 * stages) * math.factorial(2 * stages + 1))
+
+
+def ringing_drift(case: Case, v: float, dt: float, method: str, stages: int = 1) -> tuple[str, ...]:
+    """A march's phase drift of the contact's ringing over the passage: omega T C_s (omega
+    dt)^(2 s), C_s of :func:`pade_phase_error` (Newmark's average acceleration: s = 1)."""
     if case.load is None or case.load.vehicle is None:
         return ()
     from .vehicle import contact_frequency, passage_time
     omega = contact_frequency(case)
-    drift = omega * passage_time(case, v) * (omega * dt) ** 2 / 12.0
+    drift = omega * passage_time(case, v) * pade_phase_error(stages) * (omega * dt) ** (2 * stages)
     if drift > RINGING_DRIFT * (1 + 1e-9):  # the FE's default step sits on the bound
+        keeps = dt * (RINGING_DRIFT / drift) ** (1.0 / (2 * stages))
         return (f"{method}: dt = {dt:g} s lets the contact's {omega / (2 * math.pi):.4g} Hz ringing drift by "
                 f"{drift:.3g} rad over the {passage_time(case, v):.3g} s passage (at most {RINGING_DRIFT:g}: about "
-                f"0.5 % of the contact force's range); a step of {dt * math.sqrt(RINGING_DRIFT / drift):.3g} s keeps it",)
+                f"0.5 % of the contact force's range); a step of {keeps:.3g} s keeps it",)
+    return ()
+
+
+# A Gauss-Legendre march (the FE's collocation) errs less by the ringing's drift than by the
+# steps per period of the contact's ringing and of the mesh's modes the contact excites: the
+# default takes dt = COLLOCATION_STEP_FRACTION / omega (omega the estimate of
+# cases.vehicle.contact_frequency) and a longer step than COLLOCATION_STEP_WARNING / omega warns.
+# Measured with case study 2's vehicle at 83.3 m/s and three stages, h = 0.125 m, against global
+# modes with twice their default modes and half their step: on the whole case study, the contact
+# force 3.8e-3 of its range off at omega dt = 0.30 (dt = 1.0e-4 s), 6.5e-3 at 0.42 and 4.0e-3 at
+# 0.18 (the mesh's own error); on 30 m + 30 m 2.2e-3 at 0.30 (1.2e-3 at 0.15), and 1.2e-2 off a
+# run at an eighth of the step at 0.60.
+COLLOCATION_STEP_FRACTION = 0.3
+COLLOCATION_STEP_WARNING = 0.45
+
+
+def collocation_step(case: Case, dt: float, method: str) -> tuple[str, ...]:
+    """A Gauss-Legendre step too long for a vehicle's contact (see COLLOCATION_STEP_FRACTION)."""
+    if case.load is None or case.load.vehicle is None:
+        return ()
+    from .vehicle import contact_frequency
+    omega = contact_frequency(case)
+    if omega * dt > COLLOCATION_STEP_WARNING * (1 + 1e-9):
+        return (f"{method}: dt = {dt:g} s is {omega * dt:.3g} / omega of the contact's {omega / (2 * math.pi):.4g} Hz "
+                f"estimate, more than {COLLOCATION_STEP_WARNING:g}: the Gauss-Legendre march's contact force may be "
+                f"off by a percent or more (dt = {COLLOCATION_STEP_FRACTION / omega:.3g} s keeps it within about 0.5 %)",)
     return ()
 
 

@@ -49,11 +49,12 @@ The rail profile r(x) (m, downward positive like w: a dip has r > 0) is the sum 
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 from .model import CaseError
 
@@ -385,17 +386,26 @@ class Trace:
     FIELDS = ("contact_force", "wheel_displacement", "body_displacement", "body_acceleration")
 
     @classmethod
-    def from_steps(cls, case, v: float, t, force, wheel, body, body_acceleration, sample: float) -> "Trace":
-        """A march's step-end values at the trace's instants (linear between step ends). With a
-        train of vehicles the values are (axles, steps + 1), and each axle's trace covers its
-        own time on the beam: this trace is the leading axle's, with every axle's in ``axles``."""
+    def from_steps(cls, case, v: float, t, force, wheel, body, body_acceleration, sample: float,
+                   rates=None) -> "Trace":
+        """A march's step-end values at the trace's instants: linear between step ends, or with
+        ``rates`` (the four series' time derivatives at the step ends) the cubic Hermite
+        interpolant, for steps long against the trace's variation. With a train of vehicles the
+        values are (axles, steps + 1), and each axle's trace covers its own time on the beam:
+        this trace is the leading axle's, with every axle's in ``axles``."""
         values = [np.atleast_2d(np.asarray(a, float)) for a in (force, wheel, body, body_acceleration)]
+        if rates is not None:
+            slopes = [np.atleast_2d(np.asarray(a, float)) for a in rates]
+            values = [[CubicHermiteSpline(t, row, slope_row) for row, slope_row in zip(series, slope)]
+                      for series, slope in zip(values, slopes)]
+        else:
+            values = [[functools.partial(np.interp, xp=t, fp=row) for row in series] for series in values]
         windows = axle_windows(case, v) if case.load.vehicle.axles > 1 else np.array([[0.0, t[-1]]])
         out = []
         for a, (offset, (t_in, t_out)) in enumerate(zip(case.load.vehicle.offsets, windows)):
             times = t_in + trace_times(t_out - t_in, sample)
             x = case.load_start + case.load.direction * (v * times - offset)
-            out.append(cls(times, x, *(np.interp(times, t, series[a]) for series in values), offset=float(offset)))
+            out.append(cls(times, x, *(series[a](times) for series in values), offset=float(offset)))
         return out[0] if len(out) == 1 else replace(out[0], axles=tuple(out))
 
     def with_fields(self, **fields) -> "Trace":

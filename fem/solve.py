@@ -2,8 +2,10 @@
 
 Numerics (``[numerics.fem]`` or CLI flags): ``element`` (Hermite or spline), ``element_size``
 h (m), ``dt`` (s) or ``dt_factor`` (dt = dt_factor h / v), ``mass``, ``foundation``, ``load``,
-``beta``, ``gamma``, ``alpha`` (HHT) and ``estimate`` (the same run at 2 dt gives the
-method's own error estimate). Every result reports the h and dt it used.
+``beta``, ``gamma``, ``alpha`` (HHT), ``integrator`` (``newmark``, or ``gauss-legendre`` with
+``stages``: the default for a vehicle on bilateral contact springs, :mod:`fem.vehicle_collocation`)
+and ``estimate`` (the same run at 2 dt gives the method's own error estimate). Every result
+reports the h, dt and integrator it used.
 
 One set-up (:func:`setup`) serves every caller: the FE run, the frequency comparison,
 the spectrum study and the sweeps' spot checks.
@@ -15,18 +17,20 @@ the spectrum study and the sweeps' spot checks.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
 from cases import Case, CaseError, EnvelopeSolution, Method, Option, Solution, default_step_bound, load_wavenumber, resolution
+from cases.model import STEP_PERIOD_FRACTION
 from cases.method import VEHICLE_OPTIONS, unit_case
 from cases.model import THEORIES
 from cases.steady import entry_field
 from cases.vehicle import Trace, contact_frequency, passage_time
 
-from . import assembly, mesh as meshing, splines, vehicle
+from . import assembly, mesh as meshing, splines, vehicle, vehicle_collocation
+from .collocation import STAGES
 from .loads import LOAD_KINDS, Delayed, LoadSet, MovingLoad
 from .newmark import ALPHA_RANGE, hht_parameters, integrate
 from .observers import Snapshots
@@ -47,13 +51,20 @@ STEP_ELEMENT_FRACTION = 0.25
 MAX_MESH_ORDER = 3.0
 MESH_SAFETY = 2.0
 
+# Newmark / HHT marches every load; the Gauss-Legendre collocation (fem.collocation) marches a
+# vehicle on bilateral contact springs, whose ringing needs its order (fem.vehicle_collocation).
+NEWMARK, COLLOCATION = "newmark", "gauss-legendre"
+INTEGRATORS = (NEWMARK, COLLOCATION)
+COLLOCATION_STAGES = 3
+
 OPTIONS = (
     Option("element", "choice", "hermite", "discretisation: Hermite cubics or C2 cubic B-splines",
            choices=ELEMENTS),
     Option("element_size", "float", None, "element size h, m (default: min(0.25, wavelength / 20); 0.125 "
            "under a vehicle)", positive=True),
     Option("dt", "float", None, "time step, s (default: min(h / (4 v), 0.03 / omega_c), and under a vehicle "
-           "at most 0.01 / its contact frequency)", positive=True),
+           "at most 0.01 / its contact frequency; gauss-legendre: 0.3 / the contact frequency, at most h / (4 v))",
+           positive=True),
     Option("dt_factor", "float", None, "time step as a multiple of h / v (instead of dt)", positive=True),
     Option("mass", "choice", "consistent", "mass matrix", choices=assembly.MASS),
     Option("foundation", "choice", "consistent", "foundation springs", choices=assembly.FOUNDATION),
@@ -67,6 +78,11 @@ OPTIONS = (
            maximum=ALPHA_RANGE[1]),
     Option("estimate", "bool", True, "own error estimate: the same run at 2 dt and on meshes of 2 h and 4 h "
            "(costs about 1.25 runs)"),
+    Option("integrator", "choice", None, "time integration: newmark (Newmark / HHT) or gauss-legendre "
+           "(collocation, order 2 stages; vehicles on bilateral contact springs) (default: gauss-legendre where "
+           "it applies, else newmark)", choices=INTEGRATORS),
+    Option("stages", "int", None, f"gauss-legendre stages: 2 (order 4) or 3 (order 6) (default: {COLLOCATION_STAGES})",
+           minimum=min(STAGES), maximum=max(STAGES)),
 )
 
 
@@ -102,6 +118,30 @@ def default_element_size(case: Case) -> float:
 # the contact force 6.2e-2 / 1.2e-2 of its range off the global modes at 200 / 500 m/s with
 # dt = 1.0e-5 s (0.03 / omega), 6.8e-3 / 3.3e-3 with 3.5e-6 / 2e-6 s.
 CONTACT_STEP_FRACTION = 0.01
+
+
+def collocation_applies(case: Case) -> str | None:
+    """None if the Gauss-Legendre march can carry the case's load, else why not."""
+    vehicle = case.load.vehicle
+    if vehicle is None:
+        return "it marches vehicles only (a constant force takes newmark)"
+    if vehicle.rigid:
+        return "a rigid contact's wheel rides on the beam's acceleration (give k_contact, or take newmark)"
+    if vehicle.unilateral:
+        return "a unilateral contact's losses and landings fall inside its steps (take newmark)"
+    return None
+
+
+def default_collocation_step(case: Case, v: float, h: float, stages: int) -> float:
+    """The Gauss-Legendre march's dt: resolution.COLLOCATION_STEP_FRACTION / omega (the contact's
+    estimate), at most h / (4 v), and at most the free-wave step whose phase error per step is
+    Newmark's at the shared bound STEP_PERIOD_FRACTION / omega_c (C_1 0.03^3 = C_s theta^(2 s + 1))."""
+    travel = STEP_ELEMENT_FRACTION * h / v if v > 0 else np.inf
+    without = replace(case, load=replace(case.load, vehicle=None))
+    theta = (resolution.pade_phase_error(1) * STEP_PERIOD_FRACTION**3 / resolution.pade_phase_error(stages)) \
+        ** (1.0 / (2 * stages + 1))
+    free_wave = default_step_bound(without, v) * theta / STEP_PERIOD_FRACTION if v > 0 else np.inf
+    return float(min(travel, free_wave, resolution.COLLOCATION_STEP_FRACTION / contact_frequency(case)))
 
 
 def default_time_step(case: Case, v: float, h: float) -> float:
@@ -142,6 +182,8 @@ class Setup:
     beta: float
     gamma: float
     system: assembly.System
+    integrator: str = NEWMARK
+    stages: int | None = None  # the Gauss-Legendre march's (None: Newmark)
 
     @property
     def mesh(self) -> meshing.Mesh:
@@ -161,8 +203,11 @@ def setup(case: Case, v: float, options: dict | None = None) -> Setup:
     """Validated options -> the discretisation and time step of one run at speed v."""
     opts = FiniteElements().check_options(options)
     h = opts["element_size"] or default_element_size(case)
+    integrator = _integrator(case, opts)
     if opts["dt_factor"] is not None and v > 0:
         dt = opts["dt"] or opts["dt_factor"] * h / v
+    elif integrator == COLLOCATION:
+        dt = opts["dt"] or default_collocation_step(case, v, h, opts["stages"] or COLLOCATION_STAGES)
     else:
         dt = opts["dt"] or default_time_step(case, v, h)
     if opts["element"] == "spline" and opts["load"] != "consistent":
@@ -173,7 +218,31 @@ def setup(case: Case, v: float, options: dict | None = None) -> Setup:
         which = "beta" if opts["beta"] is not None else "gamma"
         raise CaseError(f"numerics.{METHOD}.{which}: Newmark needs 2 beta >= gamma for unconditional "
                         f"stability, got beta = {beta:g}, gamma = {gamma:g}")
-    return Setup(opts, h, dt, beta, gamma, system(case, h, opts["element"], opts["mass"], opts["foundation"]))
+    stages = (opts["stages"] or COLLOCATION_STAGES) if integrator == COLLOCATION else None
+    return Setup(opts, h, dt, beta, gamma, system(case, h, opts["element"], opts["mass"], opts["foundation"]),
+                 integrator, stages)
+
+
+def _integrator(case: Case, opts: dict) -> str:
+    """The integrator asked for, or the default: Gauss-Legendre where it applies
+    (:func:`collocation_applies`), else Newmark; settings of the other one refused."""
+    why = collocation_applies(case) if case.load is not None else "the case has no load"
+    integrator = opts["integrator"] or (NEWMARK if why else COLLOCATION)
+    if integrator == COLLOCATION:
+        if why:
+            raise CaseError(f"numerics.{METHOD}.integrator: {COLLOCATION} cannot march this case: {why}; got "
+                            f"{integrator!r}")
+        for name in ("beta", "gamma"):
+            if opts[name] is not None:
+                raise CaseError(f"numerics.{METHOD}.{name}: a Newmark setting, but the integrator is {COLLOCATION} "
+                                f"(set integrator = {NEWMARK!r} to use it), got {opts[name]!r}")
+        if opts["alpha"] != 0.0:
+            raise CaseError(f"numerics.{METHOD}.alpha: HHT's alpha is a Newmark setting, but the integrator is "
+                            f"{COLLOCATION} (set integrator = {NEWMARK!r} to use it), got {opts['alpha']!r}")
+    elif opts["stages"] is not None:
+        raise CaseError(f"numerics.{METHOD}.stages: a {COLLOCATION} setting, but the integrator is {integrator} "
+                        f"(set integrator = {COLLOCATION!r}), got {opts['stages']!r}")
+    return integrator
 
 
 def initial_state(s: Setup, case: Case, v: float):
@@ -203,8 +272,12 @@ def _march(s: Setup, case: Case, v: float, dt: float, times: np.ndarray):
     history = None
     if case.load.vehicle is not None:
         snaps = Snapshots(times, sysm.K.shape[0])
-        history = vehicle.march(sysm, sysm.element, s.mesh, case, v, dt, passage_time(case, v), [snaps],
-                                s.beta, s.gamma, s.options["alpha"])
+        if s.integrator == COLLOCATION:
+            history = vehicle_collocation.march(sysm, sysm.element, s.mesh, case, v, dt, passage_time(case, v),
+                                                [snaps], s.stages)
+        else:
+            history = vehicle.march(sysm, sysm.element, s.mesh, case, v, dt, passage_time(case, v), [snaps],
+                                    s.beta, s.gamma, s.options["alpha"])
         hist = snaps
         steps = history.steps
     else:
@@ -243,8 +316,8 @@ def _own_estimate(s: Setup, case: Case, v: float, times, w) -> float:
     levels = []
     for factor in (2, 4):
         h = factor * s.h
-        coarse = Setup(s.options, h, s.dt, s.beta, s.gamma,
-                       system(case, h, s.options["element"], s.options["mass"], s.options["foundation"]))
+        coarse = replace(s, h=h, system=system(case, h, s.options["element"], s.options["mass"],
+                                               s.options["foundation"]))
         wc, sc, _ = _snapshots(coarse, case, v, s.dt, times)
         levels.append(_on_nodes(s, coarse.mesh.x, wc, sc))
     d1, d2 = np.abs(w - levels[0]).max(), np.abs(levels[0] - levels[1]).max()
@@ -255,7 +328,8 @@ def _own_estimate(s: Setup, case: Case, v: float, times, w) -> float:
 class FiniteElements(Method):
     name = METHOD
     summary = ("Hermite-cubic (or C2 spline) FE, consistent or lumped mass, consistent or nodal "
-               "foundation, Newmark / HHT, moving load consistent or node to node")
+               "foundation, Newmark / HHT (a vehicle on contact springs: Gauss-Legendre collocation), moving "
+               "load consistent or node to node")
     style = dict(color="tab:red", lw=1.0, ls=":")
     analytic = False
     damping = frozenset({"none", "viscous", "rayleigh"})
@@ -284,18 +358,23 @@ class FiniteElements(Method):
         s = setup(case, run.v, options)
         w, slopes, steps, history = _march(s, case, run.v, s.dt, times)
         change = _own_estimate(s, case, run.v, times, w) if s.options["estimate"] else None
+        collocation = s.integrator == COLLOCATION
+        stages = s.stages if collocation else 1
         warned = resolution.element_size(case, run.v, float(s.mesh.h.max()), METHOD) + \
-            resolution.time_step(case, run.v, s.dt, METHOD) + resolution.ringing_drift(case, run.v, s.dt, METHOD) + \
+            resolution.time_step(case, run.v, s.dt, METHOD) + \
+            resolution.ringing_drift(case, run.v, s.dt, METHOD, stages) + \
+            (resolution.collocation_step(case, s.dt, METHOD) if collocation else ()) + \
             resolution.element_passing(case, run.v, float(s.mesh.h.max()), METHOD)
         trace = None if history is None else Trace.from_steps(
             case, run.v, history.t, history.force.T, history.wheel.T, history.body.T, history.body_acceleration.T,
-            options["sample"])
+            options["sample"], None if history.rates is None else [rate.T for rate in history.rates])
+        integration = {"integrator": s.integrator, "stages": stages} if collocation else \
+            {"integrator": s.integrator, "beta": s.beta, "gamma": s.gamma, "alpha": s.options["alpha"]}
         return Solution(x=s.mesh.x, w=w, convergence=change, warnings=warned, extra={"slopes": slopes}, vehicle=trace,
                         numerics={"element_size": float(s.mesh.h.max()), "dt": s.dt, "steps": steps,
                                   "dofs": int(s.system.free.size), "mass": s.options["mass"],
                                   "foundation": s.options["foundation"], "load": s.options["load"],
-                                  "beta": s.beta, "gamma": s.gamma, "alpha": s.options["alpha"],
-                                  "element": s.options["element"]})
+                                  **integration, "element": s.options["element"]})
 
     def _envelope(self, case, v, options, t_first, t_last):
         s = setup(case, v, options)

@@ -1,5 +1,7 @@
 """A vehicle in the Newmark march: its coordinates beside the beam's, the contact force solved
-at every step.
+at every step. (A vehicle on bilateral contact springs takes the Gauss-Legendre march of
+:mod:`fem.vehicle_collocation` by default; this march carries every contact, rigid and
+unilateral ones too.)
 
 The beam carries the contact force F = W + dF through the shape functions N(x_c) of the
 element under the contact point x_c(t) (:mod:`fem.beam_element`); the HHT-alpha step of
@@ -65,6 +67,9 @@ class VehicleHistory:
     body: np.ndarray
     body_acceleration: np.ndarray
     steps: int
+    # the four series' time derivatives at the step ends, where the march knows them (the
+    # trace then interpolates by cubic Hermite polynomials); None: straight lines
+    rates: tuple | None = None
 
 
 class Affine:
@@ -176,19 +181,8 @@ class VehicleMarch:
 
     # -- geometry along the path -------------------------------------------------------
     def path(self, grid, offset: float = 0.0):
-        """An axle's contact positions (``offset`` m behind the leading axle; held at the beam's
-        ends while off it), their elements, the shape functions and their x-derivatives (T, 4)
-        and the rail profile with its derivatives at each step end."""
-        case = self.case
-        x = np.clip(case.load_start + self.velocity_x * grid - case.load.direction * offset, 0.0, self.mesh.x[-1])
-        e, s = self.mesh.locate(x)
-        dofs = self.to_free[2 * e[:, None] + np.arange(4)[None, :]]  # (T, 4), -1 where constrained
-        free = dofs >= 0
-        # zero at the constrained DOFs, so N @ u[index] reads the free DOFs only
-        shapes = [np.where(free, self.element.shape_functions(s, self.mesh.h[e], d), 0.0) for d in range(3)]
-        profile = Profile(case.irregularities)
-        ridge = [profile(case.from_left(x), d) for d in range(3)]
-        return x, e, np.where(free, dofs, 0), shapes, ridge
+        """An axle's contact path at the step ends ``grid`` (:func:`contact_path`)."""
+        return contact_path(self.case, self.mesh, self.element, self.to_free, self.velocity_x, grid, offset)
 
     def load_vector(self, element: int, N: np.ndarray) -> np.ndarray:
         """N on the free DOFs (a full vector; constrained entries dropped)."""
@@ -410,6 +404,22 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
             body_z, body_a = wheel, -increment / vehicle.m_wheel
         history[k + 1] = ((W + increment) * now, wheel, body_z, body_a)
     return VehicleHistory(grid, x, history[:, 0], history[:, 1], history[:, 2], history[:, 3], steps)
+
+
+def contact_path(case, mesh, element, to_free, velocity_x: float, t, offset: float = 0.0):
+    """An axle's contact positions at the instants t (``offset`` m behind the leading axle,
+    moving at ``velocity_x`` = dx_c / dt; held at the beam's ends while off it), their elements,
+    their free DOFs (t.shape + (4,), 0 where constrained), the shape functions and their first
+    two x-derivatives (t.shape + (4,) each, zero at the constrained DOFs, so that N @ u[dofs]
+    reads the free DOFs only) and the rail profile with its first two derivatives."""
+    x = np.clip(case.load_start + velocity_x * np.asarray(t, float) - case.load.direction * offset, 0.0, mesh.x[-1])
+    e, s = mesh.locate(x)
+    dofs = to_free[2 * e[..., None] + np.arange(4)]  # -1 where constrained
+    free = dofs >= 0
+    shapes = [np.where(free, element.shape_functions(s, mesh.h[e], d), 0.0) for d in range(3)]
+    profile = Profile(case.irregularities)
+    ridge = [profile(case.from_left(x), d) for d in range(3)]
+    return x, e, np.where(free, dofs, 0), shapes, ridge
 
 
 def _on_beam(case, v: float, grid, offsets, t_end: float) -> np.ndarray:

@@ -2,6 +2,7 @@
 and FE, against closed forms computed here, solve_ivp and each other."""
 import functools
 import math
+import re
 
 import numpy as np
 import pytest
@@ -129,6 +130,35 @@ def test_a_force_and_a_vehicle_together_are_refused():
         cases.from_dict(d)
 
 
+RIGID_OSCILLATOR = {k: v for k, v in OSCILLATOR.items() if k != "k_contact"}
+
+
+@pytest.mark.parametrize("vehicle,options,field,words", [
+    (OSCILLATOR | {"contact": "unilateral"}, {"integrator": "gauss-legendre"}, "integrator", "unilateral"),
+    (RIGID_OSCILLATOR, {"integrator": "gauss-legendre"}, "integrator", "rigid contact"),
+    (None, {"integrator": "gauss-legendre"}, "integrator", "vehicles only"),
+    (OSCILLATOR, {"stages": 4}, "stages", "4"),
+    (OSCILLATOR, {"stages": 1}, "stages", "1"),
+    (OSCILLATOR, {"integrator": "newmark", "stages": 2}, "stages", "2"),
+    (OSCILLATOR, {"alpha": -0.1}, "alpha", "-0.1"),
+    (OSCILLATOR, {"beta": 0.3}, "beta", "0.3"),
+    (OSCILLATOR, {"integrator": "runge-kutta"}, "integrator", "runge-kutta"),
+])
+def test_fe_integrator_settings_that_do_not_fit_the_case_are_refused_by_name(vehicle, options, field, words):
+    """The Gauss-Legendre march takes vehicles on bilateral contact springs, its own stages (2 or 3)
+    and none of Newmark's settings; Newmark takes no stages."""
+    case = vehicle_case(vehicle=vehicle) if vehicle is not None else constant_force_case(vehicle_case())
+    with pytest.raises(CaseError, match=rf"numerics\.fem\.{field}:.*{re.escape(words)}"):
+        methods.run(case, "fem", Run(100.0, (0.0,)), FAST["fem"] | options)
+
+
+def test_the_cli_refuses_an_integrator_that_cannot_march_the_case_in_one_line_with_exit_2(tmp_path, capsys):
+    err = cli_refusal(tmp_path, capsys, "vehicle_case_study_2.toml", 'kind = "oscillator"',
+                      'kind = "oscillator"\ncontact = "unilateral"',
+                      ("run", "--method", "fem", "--v", "100", "--positions", "0", "--integrator", "gauss-legendre"))
+    assert len(err) == 1 and "numerics.fem.integrator" in err[0] and "unilateral" in err[0]
+
+
 def test_unilateral_contact_needs_a_contact_spring():
     vehicle = {k: v for k, v in OSCILLATOR.items() if k != "k_contact"}
     with pytest.raises(CaseError, match="vehicle.contact: unilateral contact needs k_contact"):
@@ -228,29 +258,90 @@ def point_stiffness_below_cutoff(beam, k, omega):
     return 8 * beam.EI * lam**3
 
 
+def standing_wheel(wheel, k=20e6):
+    """A wheel standing at the middle of 200 m of track on k (N/m^2)."""
+    from dataclasses import replace
+    case = vehicle_case(segments=((100.0, k), (100.0, k)), vehicle=wheel)
+    return replace(case, load=replace(case.load, start=0.0))
+
+
+def ringing_frequency(t, z):
+    """omega (rad/s) from the upward zero crossings of z - its mid value over whole periods."""
+    swing = z - 0.5 * (z.max() + z.min())
+    up = np.flatnonzero((swing[:-1] < 0) & (swing[1:] >= 0))
+    crossings = t[up] - swing[up] * (t[up + 1] - t[up]) / (swing[up + 1] - swing[up])
+    assert len(crossings) > 10
+    return 2 * np.pi * (len(crossings) - 1) / (crossings[-1] - crossings[0])
+
+
 @pytest.mark.parametrize("method", VEHICLE_METHODS)
 def test_a_wheel_standing_on_a_long_beam_rings_at_the_root_of_m_omega2_equals_K(method):
     """v = 0, a 1.8 t wheel in rigid contact at the middle of 200 m of track: released from the
     undeflected rail it rings at m omega^2 = K(omega) (below the cut-off sqrt(k / mu): a mode that
     does not radiate)."""
     k = 20e6
-    case = vehicle_case(segments=((100.0, k), (100.0, k)), vehicle={"kind": "mass", "m_wheel": 1800.0,
-                                                                      "duration": 0.6})
-    from dataclasses import replace
-    case = replace(case, load=replace(case.load, start=0.0))
-    beam = case.beam
-    root = brentq(lambda w: 1800.0 * w * w - point_stiffness_below_cutoff(beam, k, w), 1.0,
-                  0.999 * math.sqrt(k / beam.mu))
+    case = standing_wheel({"kind": "mass", "m_wheel": 1800.0, "duration": 0.6}, k)
+    root = brentq(lambda w: 1800.0 * w * w - point_stiffness_below_cutoff(case.beam, k, w), 1.0,
+                  0.999 * math.sqrt(k / case.beam.mu))
     r = methods.run(case, method, Run(0.0, (0.0,)), FAST[method] | {"dt": 5e-5, "sample": 5e-5})
-    z = r.vehicle.wheel_displacement
-    t = r.vehicle.t
-    # the frequency from the zero crossings of z - mean(z) over whole periods
-    swing = z - 0.5 * (z.max() + z.min())
-    up = np.flatnonzero((swing[:-1] < 0) & (swing[1:] >= 0))
-    crossings = t[up] - swing[up] * (t[up + 1] - t[up]) / (swing[up + 1] - swing[up])
-    measured = 2 * np.pi * (len(crossings) - 1) / (crossings[-1] - crossings[0])
-    assert len(crossings) > 10
-    assert measured == pytest.approx(root, rel=2e-3)
+    assert ringing_frequency(r.vehicle.t, r.vehicle.wheel_displacement) == pytest.approx(root, rel=2e-3)
+
+
+@pytest.mark.parametrize("method", VEHICLE_METHODS)
+def test_a_wheel_standing_on_a_contact_spring_rings_at_the_root_of_the_spring_in_series_with_K(method):
+    """v = 0, the same wheel on a 5e7 N/m contact spring, each method at its default step (the FE's
+    Gauss-Legendre march): it rings at m omega^2 = 1 / (1 / k_c + 1 / K(omega)), the spring in
+    series with the rail's point stiffness, below the cut-off."""
+    k, k_c = 20e6, 5e7
+    case = standing_wheel({"kind": "mass", "m_wheel": 1800.0, "k_contact": k_c, "duration": 0.6}, k)
+    root = brentq(lambda w: 1800.0 * w * w - 1.0 / (1.0 / k_c + 1.0 / point_stiffness_below_cutoff(case.beam, k, w)),
+                  1.0, 0.999 * math.sqrt(k / case.beam.mu))
+    r = methods.run(case, method, Run(0.0, (0.0,)), FAST[method] | {"sample": 5e-5})
+    if method == "fem":
+        assert r.numerics["integrator"] == "gauss-legendre"
+    assert ringing_frequency(r.vehicle.t, r.vehicle.wheel_displacement) == pytest.approx(root, rel=2e-3)
+
+
+@pytest.mark.parametrize("stages", (2, 3))
+def test_the_gauss_legendre_march_keeps_a_standing_vehicles_energy_to_rounding(stages):
+    """Gauss-Legendre collocation conserves every quadratic invariant of a linear system exactly
+    (Cooper 1987), so an oscillator standing on a contact spring over an undamped FE beam keeps
+
+        E = 1/2 u'^T M u' + 1/2 u^T K u - W N^T u + 1/2 sum m z'^2 + 1/2 k_s (z_b - z_w)^2
+            + 1/2 k_c (z_w - N^T u)^2 = E(0) = 0
+
+    (the weight's work -W N^T u; dE/dt = 0 term by term) at every step end, released from rest
+    with the weight on the undeflected rail, at a step ten times the contact's default."""
+    from fem import solve as fem_solve, vehicle_collocation
+    oscillator = {k: v for k, v in OSCILLATOR.items() if k != "c_suspension"} | {"duration": 0.05}
+    case = standing_wheel(oscillator)
+    setup = fem_solve.setup(case, 0.0, {"element_size": 0.5})
+    sysm = setup.system
+
+    class States:
+        def __init__(self):
+            self.u, self.v = [], []
+
+        def step(self, t1, dt, u, v, u_new, v_new):
+            self.u.append(u_new)
+            self.v.append(v_new)
+    seen = States()
+    dt = 10 * setup.dt
+    history = vehicle_collocation.march(sysm, sysm.element, setup.mesh, case, 0.0, dt, 0.05, [seen], stages)
+    u, v = np.array(seen.u), np.array(seen.v)
+    e, local = setup.mesh.locate(np.array([case.load_start]))
+    N = np.zeros(sysm.free.size)
+    to_free = {int(d): i for i, d in enumerate(sysm.free)}
+    for j, value in enumerate(sysm.element.shape_functions(local, setup.mesh.h[e])[0]):
+        if 2 * int(e[0]) + j in to_free:
+            N[to_free[2 * int(e[0]) + j]] = value
+    W, k_c, k_s = case.load.P, case.load.vehicle.k_contact, case.load.vehicle.k_suspension
+    z_w, z_b = history.wheel[1:, 0], history.body[1:, 0]
+    wheel_rate, body_rate = history.rates[1][1:, 0], history.rates[2][1:, 0]
+    beam = 0.5 * np.einsum("ti,ti->t", v, (sysm.M @ v.T).T) + 0.5 * np.einsum("ti,ti->t", u, (sysm.K @ u.T).T)
+    own = 0.5 * (OSCILLATOR["m_wheel"] * wheel_rate**2 + OSCILLATOR["m_body"] * body_rate**2 + k_s * (z_b - z_w) ** 2)
+    energy = beam - W * (u @ N) + own + 0.5 * k_c * (z_w - u @ N) ** 2
+    assert beam.max() > 0 and np.abs(energy).max() < 1e-9 * beam.max()
 
 
 def smooth_dip(depth=0.002, length=3.0, points=301):
@@ -334,8 +425,9 @@ def test_a_unilateral_wheel_flies_freely_where_it_loses_contact_and_else_is_the_
         method, depth, length, v, m_wheel, k_contact):
     """Where the bilateral contact never pulls, the unilateral run is the same run, bit for bit.
     Where it loses contact, each reported interval has F = 0 and the wheel in free flight: its
-    increment from static equilibrium accelerates at g (second differences of the trace)."""
-    options = FAST[method] | {"dt": 1e-5}
+    increment from static equilibrium accelerates at g (second differences of the trace). The FE
+    marches both by Newmark (its Gauss-Legendre march takes bilateral contacts only)."""
+    options = FAST[method] | {"dt": 1e-5} | ({"integrator": "newmark"} if method == "fem" else {})
     run = Run(v, (0.0,))
     both = {contact: methods.run(wheel_over_a_dip(depth, length, v, m_wheel, k_contact, contact), method, run,
                                  options) for contact in ("bilateral", "unilateral")}
@@ -657,18 +749,25 @@ def force_agreement(a, b, ends, margin):
 # default of twice the modes 8.0e-3 (the global modes 9.8e-4 off)
 @example(k0=2e7, ratio=0.785, v=60.0, m_wheel=1000.0, m_body=2000.0, body_hz=3.0, zeta=0.10575961346835513,
          k_contact=2423367263.0)
+# drawn on 2026-12-15: a stiff far side (2.2e8 N/m^2) that this test's former fixed mesh of h =
+# 0.0625 m left 1.75e-2 apart (Newmark at dt = 2.5e-6 s too: 1.85e-2, so the mesh); at the FE's
+# default mesh (0.036 m, from the element-passing frequency) 5.1e-3, the global modes 9.0e-4 off
+# a run with four times their modes and a quarter of their step
+@example(k0=70993091.15031293, ratio=3.125621495814896, v=60.0, m_wheel=1000.0, m_body=2000.0, body_hz=0.5,
+         zeta=0.16468603508363755, k_contact=2492924562.4741406)
 @given(k0=st.floats(20e6, 80e6), ratio=st.floats(0.25, 4.0), v=st.floats(60.0, 150.0),
        m_wheel=st.floats(1000.0, 2000.0), m_body=st.floats(2000.0, 20000.0), body_hz=st.floats(0.5, 3.0),
        zeta=st.floats(0.05, 0.3), k_contact=st.floats(1e9, 3e9))
 def test_global_modes_and_fem_carry_a_drawn_oscillator_alike(k0, ratio, v, m_wheel, m_body, body_hz, zeta,
                                                              k_contact):
     """Contact force histories within 1 % of their range, the contact more than 1 m from the ends,
-    the FE on h = 0.0625 m with dt = 2.5e-6 s, over axle-sized wheels (1 to 2 t) on Hertz springs
+    both methods at their defaults (the FE's mesh following the element-passing frequency, its
+    step the Gauss-Legendre march's), over axle-sized wheels (1 to 2 t) on Hertz springs
     of 1e9 to 3e9 N/m and foundations of 2e7 N/m^2 and up.
 
     Outside that domain: a 500 kg wheel on 2.5e9 N/m over 1e7 / 3.1e7 N/m^2 at 60 m/s had the
     global modes at the constant force's 50 modes 1.24 % off a converged run (200 modes: 0.24 %;
-    vehicle runs now take twice the constant force's modes) and the FE at this test's h 1.37 %
+    vehicle runs now take twice the constant force's modes) and the FE at h = 0.0625 m 1.37 %
     (h = 0.03125 m: 0.84 %). At 40 m/s on
     5e8 N/m the FE's h = 0.125 m left 4.1 % (0.0625 m: 0.16 %): its mesh now follows the
     element-passing frequency (cases.resolution.PASSING_RATIO), 0.07 m there."""
@@ -678,19 +777,35 @@ def test_global_modes_and_fem_carry_a_drawn_oscillator_alike(k0, ratio, v, m_whe
     case = vehicle_case(segments=((10.0, k0), (10.0, k0 * ratio)), vehicle=vehicle, v=v)
     run = Run(v, (0.0,))
     modes = methods.run(case, "global-modes", run)
-    fe = methods.run(case, "fem", run, FAST["fem"] | {"dt": 2.5e-6, "element_size": 0.0625})
+    fe = methods.run(case, "fem", run, FAST["fem"])
     assert force_agreement(modes.vehicle, fe.vehicle, (-10.0, 10.0), 1.0) < 1e-2
 
 
-@pytest.mark.xdist_group("vehicle-case-study-2")  # a minute of FE each: one worker, beside the rest
+@pytest.mark.parametrize("integrator", ["gauss-legendre", "newmark"])
+def test_both_fe_integrators_carry_a_vehicle_on_a_contact_spring_as_the_global_modes_do(integrator):
+    """Case study 2's vehicle over 10 m + 10 m at 100 m/s, each at its defaults: the FE's contact
+    force within 1 % of the global modes' range more than 1 m from the ends, by the Gauss-Legendre
+    march (its default there; measured 9.6e-4 off the global modes at four times their modes and a
+    quarter of their step, in 1990 steps) and by Newmark (1.6e-3, 59 695 steps)."""
+    case = vehicle_case(segments=((10.0, 20e6), (10.0, 40e6)), v=100.0)
+    run = Run(100.0, (0.0,))
+    modes = methods.run(case, "global-modes", run)
+    fe = methods.run(case, "fem", run, FAST["fem"] | {"integrator": integrator})
+    assert fe.numerics["integrator"] == integrator
+    assert force_agreement(modes.vehicle, fe.vehicle, (-10.0, 10.0), 1.0) < 1e-2
+
+
+@pytest.mark.xdist_group("vehicle-case-study-2")  # half a minute of FE each: one worker, beside the rest
 @pytest.mark.parametrize("v", (200.0, 500.0))
 def test_on_case_study_2_global_modes_and_fem_carry_the_vehicle_alike(v):
     """Case study 2 with its vehicle, both methods at their defaults: the contact force within 1 %
     of its range more than 20 m from the supports (the report's and the sweeps' margin; the
     pinned ends' spike, several times the weight in the last half metre, is not the track). The
-    FE's defaults are what make it so: at h = 0.125 m and dt = 3.35e-6 s it was 9.2e-3 / 1.3e-3
-    off at 200 / 500 m/s, but 2.7e-2 at 300 km/h (the element-passing frequency 1.4 times the
-    contact's ringing, and the ringing drifting in phase over the 2.4 s passage)."""
+    FE's defaults are what make it so: at h = 0.125 m and dt = 3.35e-6 s (Newmark) it was 9.2e-3
+    / 1.3e-3 off at 200 / 500 m/s, but 2.7e-2 at 300 km/h (the element-passing frequency 1.4
+    times the contact's ringing, and the ringing drifting in phase over the 2.4 s passage). Its
+    Gauss-Legendre march at its default step (7.3e-5 / 2.9e-5 s, 13 682 steps) measured 1.4e-3 /
+    6.9e-4, where Newmark's drift-bounded step (2.1e-6 / 3.4e-6 s) had 6.5e-3 / 2.3e-3."""
     case = cases.load("vehicle_case_study_2")
     run = Run(v, (0.0,))
     modes = methods.run(case, "global-modes", run)

@@ -1,0 +1,218 @@
+"""Gauss-Legendre collocation for M u'' + C u' + K u = g(t): order 2s in s stages, A-stable,
+without numerical damping, and with the stage systems of one banded matrix each.
+
+The s-stage method (Butcher 1964) takes the stage velocities V_i at t_n + c_i dt, c_i the
+Gauss points of [0, 1], with
+
+    U = 1 u_n + dt A V,   V = 1 v_n + dt A a,   M a_i + C V_i + K U_i = g_i,
+    u_(n+1) = u_n + dt b^T V,   v_(n+1) = v_n + dt b^T a,
+
+(A, b the collocation weights, stacked over the stages). With a = A^-1 (V - 1 v_n) / dt and
+A = T Lambda T^-1, the transformed stages Vt = T^-1 V decouple: mu_k = lambda_k dt,
+
+    (M + mu_k C + mu_k^2 K) Vt_k = e_k (M v_n - mu_k K u_n) + mu_k (T^-1 g)_k,   e = T^-1 1,
+
+one banded system per eigenvalue, factored once (Cholesky for a real mu_k > 0, where the
+matrix is symmetric positive definite; banded LU for a complex one, whose conjugate partner's
+stage is the conjugate: real data). The step's end needs only the Vt_k:
+
+    u_(n+1) = u_n + dt (b^T T) Vt,   v_(n+1) = (1 - b^T A^-1 1) v_n + (b^T A^-1 T) Vt.
+
+The amplification of a mode of frequency omega is the (s, s) Pade approximant of exp(i theta),
+theta = omega dt, of modulus 1: its phase errs by C_s theta^(2 s + 1) per step
+(:func:`cases.resolution.pade_phase_error`: the trapezoidal rule's 1/12 for s = 1, 1/720 for
+s = 2, 1/100800 for s = 3), so a ringing's phase drifts by omega T C_s theta^(2 s) over a time T.
+
+>>> import numpy as np
+>>> rule = GaussLegendre.of(2)
+>>> bool(np.allclose(rule.c, [0.5 - np.sqrt(3) / 6, 0.5 + np.sqrt(3) / 6]))
+True
+>>> theta = 0.3   # one undamped mode (M = K = 1) after one step dt = theta from (1, 0)
+>>> u, v = rule.amplification(theta)
+>>> bool(abs(np.arctan2(-v, u) - (theta - pade_phase_error(2) * theta**5)) < 1e-7), round(u * u + v * v, 12)
+(True, 1.0)
+>>> u, v = GaussLegendre.of(3).amplification(theta)   # order 6: 2e-9 off
+>>> bool(abs(u - np.cos(theta)) < 1e-8 and abs(v + np.sin(theta)) < 1e-8)
+True
+"""
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.linalg import cholesky_banded, lapack
+
+from cases.resolution import pade_phase_error
+
+from .assembly import to_banded
+
+# The stage counts offered: 2 (order 4) and 3 (order 6).
+STAGES = (2, 3)
+
+
+@dataclass(frozen=True)
+class GaussLegendre:
+    """The s-stage tableau (c, b, A) and its eigen-decomposition A = T Lambda T^-1, reduced to
+    one eigenvalue per conjugate pair (``weight`` 2: the partner's stage is the conjugate)."""
+
+    stages: int
+    c: np.ndarray
+    b: np.ndarray
+    A: np.ndarray
+    lam: np.ndarray  # the eigenvalues kept (real ones, and one of each complex pair)
+    T: np.ndarray  # (s, kept): their columns of T
+    Tinv: np.ndarray  # (kept, s): their rows of T^-1
+    weight: np.ndarray  # (kept,): 1 for a real eigenvalue, 2 for a pair (sum = 2 Re)
+
+    @classmethod
+    def of(cls, stages: int) -> "GaussLegendre":
+        x, w = np.polynomial.legendre.leggauss(stages)
+        c, b = 0.5 * (1.0 + x), 0.5 * w
+        powers = np.arange(1, stages + 1)
+        # collocation: sum_j a_ij c_j^(k - 1) = c_i^k / k, k = 1 .. s
+        A = (c[:, None] ** powers / powers) @ np.linalg.inv(np.vander(c, stages, increasing=True))
+        lam, T = np.linalg.eig(A)
+        Tinv = np.linalg.inv(T)
+        keep = np.flatnonzero(lam.imag >= -1e-12 * np.abs(lam))  # real, or the upper of a pair
+        weight = np.where(np.abs(lam[keep].imag) > 1e-12 * np.abs(lam[keep]), 2.0, 1.0)
+        return cls(stages, c, b, A, lam[keep], T[:, keep], Tinv[keep], weight)
+
+    @property
+    def ones(self) -> np.ndarray:
+        """e = T^-1 1 for the kept eigenvalues."""
+        return self.Tinv.sum(axis=1)
+
+    @property
+    def end_velocity_share(self) -> float:
+        """1 - b^T A^-1 1: the start velocity's share in v_(n+1) (R(infinity) = (-1)^s)."""
+        return float(1.0 - self.b @ np.linalg.solve(self.A, np.ones(self.stages)))
+
+    def amplification(self, theta: float):
+        """(u, v) of the undamped unit oscillator after one step dt = theta from (1, 0): a check
+        of the transformed stages against the tableau (M = K = 1)."""
+        mu = self.lam * theta
+        stage = self.ones * (-mu) / (1.0 + mu**2)  # Vt_k: (1 + mu^2) Vt = e (0 - mu 1)
+        u = 1.0 + theta * np.sum(self.weight * ((self.b @ self.T) * stage).real)
+        v = np.sum(self.weight * ((self.b @ np.linalg.solve(self.A, self.T)) * stage).real)
+        return round(float(u), 12), round(float(v), 12)
+
+
+@dataclass(frozen=True)
+class Window:
+    """Columns of a stage matrix's inverse on the DOFs lo .. lo + len(values) - 1 (zero outside)."""
+
+    lo: int
+    values: np.ndarray  # (window, 4)
+
+    def at(self, dofs: np.ndarray) -> np.ndarray:
+        """The columns' rows at ``dofs`` (any shape): dofs.shape + (4,), zero outside the window."""
+        index = dofs - self.lo
+        inside = (index >= 0) & (index < self.values.shape[0])
+        out = np.zeros(dofs.shape + (4,), self.values.dtype)
+        out[inside] = self.values[index[inside]]
+        return out
+
+
+class StageMatrices:
+    """The factored M + mu_k C + mu_k^2 K of every kept eigenvalue for one step dt, and their
+    inverses' columns at an element's four DOFs (a moving load's response), cached.
+
+    Those columns decay exponentially away from the element, within a few times
+    sqrt(|mu_k|) (EI / mu)^(1/4) (the stage matrix's K / M over a step: some 0.1 m on case study
+    2), so each is solved on a window of the DOFs around it, the window doubled until the
+    columns at both its cut ends are below WINDOW_CUT of their peak: the Dirichlet cut then
+    changes them by that much at most, and a solve costs the window, not the beam (on case
+    study 2 the whole beam's four columns took 1.9 ms, some 0.3 ms a step at 200 m/s; the
+    whole beam's columns also reach subnormal numbers, six times as slow)."""
+
+    # Elements whose columns are kept (every stage of every axle within one step, with room).
+    CACHED_ELEMENTS = 16
+    # The columns' size at a window's cut ends, relative to their peak, below which it stands.
+    WINDOW_CUT = 1e-17
+    # The first window's DOFs on either side of the element.
+    FIRST_WINDOW = 48
+
+    def __init__(self, rule: GaussLegendre, M, C, K, dt: float, band: int):
+        self.rule, self.band, self.n = rule, band, K.shape[0]
+        self.mu = rule.lam * dt
+        self.factors, self.bands = [], []
+        for mu in self.mu:
+            S = sp.csr_matrix(M + mu * mu * K if C is None else M + mu * C + mu * mu * K)
+            if abs(mu.imag) == 0.0:
+                ab = to_banded(S.real, band)
+                self.bands.append(ab)
+                self.factors.append(("real", cholesky_banded(ab, lower=False)))
+            else:
+                ab = _general_band(S, band)
+                self.bands.append(ab)
+                self.factors.append(("complex", _band_lu(ab, band)))
+        self._columns = [OrderedDict() for _ in self.mu]
+        self._half = [self.FIRST_WINDOW for _ in self.mu]
+
+    def solve(self, k: int, rhs: np.ndarray) -> np.ndarray:
+        kind, factor = self.factors[k]
+        if kind == "real":
+            out, _ = lapack.dpbtrs(factor, rhs.real, lower=0)
+            return out
+        out, _ = lapack.zgbtrs(factor[0], self.band, self.band, rhs, factor[1])
+        return out
+
+    def columns(self, k: int, element: int, dofs: np.ndarray) -> Window:
+        """Matrix k's inverse at the element's DOFs (``dofs`` on the free DOFs, -1 where
+        constrained: a zero column), on its window."""
+        cache = self._columns[k]
+        if element in cache:
+            cache.move_to_end(element)
+            return cache[element]
+        free = dofs >= 0
+        first, last = int(dofs[free].min()), int(dofs[free].max())
+        while True:
+            lo, hi = max(0, first - self._half[k]), min(self.n, last + 1 + self._half[k])
+            rhs = np.zeros((hi - lo, 4))
+            rhs[dofs[free] - lo, np.flatnonzero(free)] = 1.0
+            values = self._solve_window(k, lo, hi, rhs)
+            peak = np.abs(values).max()
+            cut = max(np.abs(values[0]).max() if lo > 0 else 0.0, np.abs(values[-1]).max() if hi < self.n else 0.0)
+            if cut <= self.WINDOW_CUT * peak:
+                break
+            self._half[k] *= 2  # and keep it: the decay is the matrix's, the same everywhere
+        values[:, ~free] = 0.0
+        window = Window(lo, values)
+        cache[element] = window
+        if len(cache) > self.CACHED_ELEMENTS:
+            cache.popitem(last=False)
+        return window
+
+    def _solve_window(self, k: int, lo: int, hi: int, rhs: np.ndarray) -> np.ndarray:
+        """S_k restricted to the DOFs lo .. hi - 1 (its band cut there), solved for ``rhs``."""
+        band, ab = self.band, self.bands[k][:, lo:hi].copy()
+        size = hi - lo
+        rows = np.arange(ab.shape[0])[:, None]
+        cols = np.arange(size)[None, :]
+        if self.factors[k][0] == "real":  # upper storage: ab[band + i - j, j]
+            ab[(cols + rows - band < 0)] = 0.0
+            out, _ = lapack.dpbtrs(cholesky_banded(ab, lower=False), rhs, lower=0)
+            return out
+        i = cols + rows - 2 * band  # general storage: ab[2 band + i - j, j]
+        ab[(i < 0) | (i >= size)] = 0.0
+        lub, piv = _band_lu(ab, band)
+        out, _ = lapack.zgbtrs(lub, band, band, rhs.astype(complex), piv)
+        return out
+
+
+def _band_lu(ab: np.ndarray, band: int):
+    lub, piv, info = lapack.zgbtrf(ab, band, band)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"stage matrix singular (zgbtrf info {info})")
+    return lub, piv
+
+
+def _general_band(S: sp.spmatrix, band: int) -> np.ndarray:
+    """LAPACK's general band storage with room for the LU's fill: ab[2 band + i - j, j] = S[i, j]."""
+    S = S.tocoo()
+    keep = np.abs(S.row - S.col) <= band
+    ab = np.zeros((3 * band + 1, S.shape[0]), complex)
+    np.add.at(ab, (2 * band + S.row[keep] - S.col[keep], S.col[keep]), S.data[keep])
+    return ab
