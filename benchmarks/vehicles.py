@@ -3,8 +3,12 @@
 Prints each method's run time at its defaults (modes and steps, or mesh and step, included),
 its steps, and the contact force's extremes more than 20 m from the ends; then the difference
 between the two methods' contact forces there, as a fraction of its range. Targets: each method
-under 5 s on this machine. ``python benchmarks/vehicles.py [METHOD...]`` (default both; the FE
-at its default mesh and step takes about half an hour).
+under 5 s on this machine. ``python benchmarks/vehicles.py [METHOD...]`` (default both).
+
+The FE marches this vehicle (bilateral contact springs) by its Gauss-Legendre collocation
+(:mod:`fem.vehicle_collocation`, 23 879 steps); its Newmark march (``integrator = "newmark"``)
+takes 1 750 217 steps and took 1725 s. It also runs without its own estimate, as the bundled
+case's report does.
 
 The global modes also run at the settings the issue's 1 % would allow: the constant force's
 modes (half the vehicle default) and twice the default step, timed and compared with the
@@ -42,6 +46,8 @@ def main():
         traces[name] = result.vehicle
         if name == "global-modes":
             fast_settings(case, run, result, ends)
+        if name == "fem":
+            without_estimate(case, run, result, ends)
     if len(traces) == 2:
         (a, ta), (b, tb) = traces.items()
         diff = vehicles.force_difference(ta, tb, ends)
@@ -62,6 +68,17 @@ def fast_settings(case, run, default, ends):
     diff = vehicles.force_difference(fast.vehicle, default.vehicle, ends)
     print(f"global-modes at {modes} modes and dt {dt:.3g} s: {elapsed:.1f} s, contact force within {diff:.2e} "
           "of its range of the default run (> 20 m from the ends)")
+
+
+def without_estimate(case, run, default, ends):
+    """The FE's march alone: its default run less the own estimate (the same run at 2 dt and on
+    meshes of 2 h and 4 h), as the bundled case and its report run it."""
+    t0 = time.perf_counter()
+    alone = methods.solve(case, "fem", v=run.v, positions=run.positions, estimate=False)
+    elapsed = time.perf_counter() - t0
+    diff = vehicles.force_difference(default.vehicle, alone.vehicle, ends)
+    print(f"fem without its own estimate ({alone.numerics['integrator']}): {elapsed:.1f} s, contact force "
+          f"{diff:.1e} of its range from the default run's")
 
 
 if __name__ == "__main__":
