@@ -158,7 +158,8 @@ def collocation_step(case: Case, dt: float, method: str) -> tuple[str, ...]:
     if omega * dt > COLLOCATION_STEP_WARNING * (1 + 1e-9):
         return (f"{method}: dt = {dt:g} s is {omega * dt:.3g} / omega of the contact's {omega / (2 * math.pi):.4g} Hz "
                 f"estimate, more than {COLLOCATION_STEP_WARNING:g}: the Gauss-Legendre march's contact force may be "
-                f"off by a percent or more (dt = {COLLOCATION_STEP_FRACTION / omega:.3g} s keeps it within about 0.5 %)",)
+                f"off by a percent or more (dt = {COLLOCATION_STEP_FRACTION / omega:.3g} s keeps it within about "
+                "0.5 %)",)
     return ()
 
 

@@ -123,9 +123,10 @@ class StageMatrices:
     sqrt(|mu_k|) (EI / mu)^(1/4) (the stage matrix's K / M over a step: some 0.1 m on case study
     2), so each is solved on a window of the DOFs around it, the window doubled until the
     columns at both its cut ends are below WINDOW_CUT of their peak: the Dirichlet cut then
-    changes them by that much at most, and a solve costs the window, not the beam (on case
-    study 2 the whole beam's four columns took 1.9 ms, some 0.3 ms a step at 200 m/s; the
-    whole beam's columns also reach subnormal numbers, six times as slow)."""
+    changes them by about that much (on case study 2 they are the whole beam's solve to 2.2e-14
+    of their peak, rounding), and a solve costs the window, not the beam (there the whole beam's
+    four columns took 1.9 ms, some 0.3 ms a step at 200 m/s, and reach subnormal numbers far from
+    the element, whose arithmetic is six times as slow)."""
 
     # Elements whose columns are kept (every stage of every axle within one step, with room).
     CACHED_ELEMENTS = 16

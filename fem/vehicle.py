@@ -343,7 +343,7 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
     index = np.stack([p[2] for p in paths], axis=1)  # (steps + 1, A, 4)
     shape = [np.stack([p[3][d] for p in paths], axis=1) for d in range(3)]  # (steps + 1, A, 4) each
     ridge = [np.stack([p[4][d] for p in paths], axis=1) for d in range(3)]
-    on = _on_beam(case, v, grid, offsets, t_end)  # (steps + 1, A)
+    on = axles_on_beam(case, v, grid, offsets, t_end)  # (steps + 1, A)
     acc, increment0 = run.start(int(elements[0, 0]), shape[0][0, 0])
     increment = np.zeros(len(offsets))
     increment[0] = increment0
@@ -422,7 +422,7 @@ def contact_path(case, mesh, element, to_free, velocity_x: float, t, offset: flo
     return x, e, np.where(free, dofs, 0), shapes, ridge
 
 
-def _on_beam(case, v: float, grid, offsets, t_end: float) -> np.ndarray:
+def axles_on_beam(case, v: float, grid, offsets, t_end: float) -> np.ndarray:
     """Whether each axle is on the beam at the step ends: (steps + 1, A). An axle enters when the
     leading axle has travelled its offset and stays for the leading axle's own passage."""
     if v == 0:

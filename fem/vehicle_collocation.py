@@ -4,15 +4,18 @@ contact forces as unknowns at every stage.
 Newmark's period error accumulates over a passage of an undamped track: the contact's ringing
 (near a kHz) drifts in phase like omega T (omega dt)^2 / 12, which held the Newmark march to
 ~1.4e-6 s steps (1.75 million on case study 2 at 300 km/h). The s-stage collocation drifts like
-omega T (omega dt)^(2 s) / 100800 for s = 3, so the same drift allows steps some 40 times as long.
+omega T (omega dt)^(2 s) / 100800 for s = 3: below 1e-4 rad there at its default step, 73 times
+Newmark's, which is set instead by the contact crossing the elements and the mesh's modes the
+crossing excites (cases.resolution.COLLOCATION_STEP_FRACTION).
 
 Each axle's contact spring joins the wheel (vehicle coordinate z_w) and the beam's contact
 point x_c(t): the increment over the weight is dF = k_c (z_w - N(x_c)^T u - r(x_c)), the force
 on the beam F = W + dF through the shape functions N(x_c) of the element under the contact,
 and on the vehicle -dF at its wheel (its coordinates are measured from static equilibrium).
 At the stages t_n + c_i dt, every stage displacement under the contact is affine in the stage
-forces F_cj of every axle (collocation.py's transformed stages, one banded solve per kept
-eigenvalue, and each element's four columns of the inverse, cached as the contact crosses it):
+forces F_cj of every axle (collocation.py's transformed stages: one banded solve per kept
+eigenvalue, and each element's four columns of the inverse, solved on a window of the DOFs
+around it and cached as the contact crosses it):
 
     N_ai^T U_i = w0_ai + sum_cj G_ai,cj F_cj,
     G_ai,cj = dt sum_k Re'(T_ik lambda_k mu_k Tinv_kj N_ai^T S_k^-1 N_cj),
@@ -40,7 +43,7 @@ from scipy.linalg import blas
 
 from .assembly import to_banded
 from .collocation import GaussLegendre, StageMatrices
-from .vehicle import BAND, VehicleHistory, _on_beam, contact_path
+from .vehicle import BAND, VehicleHistory, axles_on_beam, contact_path
 
 
 @dataclass(frozen=True)
@@ -94,11 +97,11 @@ class StagePaths:
         shape = stage_t.shape
         # (steps, s, A) and (steps, s, A, 4)
         self.element = np.stack([p[1].reshape(shape) for p in stage], axis=-1)
-        self.dofs = np.stack([p[2].reshape(shape + (4,)) for p in stage], axis=-2)
-        self.raw_dofs = to_free[2 * self.element[..., None] + np.arange(4)]
+        self.dofs = np.stack([p[2].reshape(shape + (4,)) for p in stage], axis=-2)  # 0 where constrained
+        self.element_dofs = to_free[2 * self.element[..., None] + np.arange(4)]  # -1 where constrained
         self.N = np.stack([p[3][0].reshape(shape + (4,)) for p in stage], axis=-2)
         self.ridge = np.stack([p[4][0].reshape(shape) for p in stage], axis=-1)
-        self.on = _on_beam(case, v, stage_t.ravel(), offsets, t_end).reshape(shape + (len(offsets),))
+        self.on = axles_on_beam(case, v, stage_t.ravel(), offsets, t_end).reshape(shape + (len(offsets),))
         # (steps + 1, A), (steps + 1, A, 4)
         self.x_end = np.stack([p[0] for p in end], axis=1)
         self.dofs_end = np.stack([p[2] for p in end], axis=1)
@@ -106,7 +109,7 @@ class StagePaths:
         self.slope_end = np.stack([p[3][1] for p in end], axis=1)
         self.ridge_end = np.stack([p[4][0] for p in end], axis=1)
         self.ridge_slope_end = np.stack([p[4][1] for p in end], axis=1)
-        self.on_end = _on_beam(case, v, grid, offsets, t_end)
+        self.on_end = axles_on_beam(case, v, grid, offsets, t_end)
 
 
 class CollocationMarch:
@@ -140,7 +143,8 @@ class CollocationMarch:
         self.end_v = _real_where_real(rule, rule.weight * (rule.b @ np.linalg.solve(rule.A, rule.T)))
         self.share = rule.end_velocity_share
         # G's stage factors dt Re'(T_ik lambda_k mu_k Tinv_kj): (kept, s, s)
-        self.factor = dt * rule.weight[:, None, None] * self.P.T[:, :, None] * (mu[:, None, None] * rule.Tinv[:, None, :])
+        self.factor = dt * rule.weight[:, None, None] * self.P.T[:, :, None] * \
+            (mu[:, None, None] * rule.Tinv[:, None, :])
         self.loading = mu[:, None] * rule.Tinv  # a stage force's share in Vt_k: mu_k Tinv_kj, (kept, s)
         self.R = np.kron(self.own.R, np.eye(A))  # axle a's stage j to its stage i (stage-major, like G)
         self.eye = np.eye(stages * A)
@@ -169,7 +173,7 @@ class CollocationMarch:
         G = np.zeros((s, A, s, A))
         for j in self.kept:
             for e, (jj, c) in sources.items():
-                window = self.matrices.columns(j, e, paths.raw_dofs[k][jj[0], c[0]])
+                window = self.matrices.columns(j, e, paths.element_dofs[k][jj[0], c[0]])
                 seen = np.einsum("iad,iadq->iaq", N, window.at(dofs))  # N_ai . S_k^-1 at e's four DOFs
                 G[:, :, jj, c] += (self.factor[j][:, None, jj] * (seen @ N[jj, c].T)).real
         return w0, G.reshape(s * A, s * A), sources
@@ -191,7 +195,7 @@ class CollocationMarch:
             u_new += (self.end_u[j] * stage0[j]).real
             v_new += (self.end_v[j] * stage0[j]).real
             for e, (jj, c) in sources.items():  # each element's forces, on its columns' window
-                window = self.matrices.columns(j, e, self.paths.raw_dofs[k][jj[0], c[0]])
+                window = self.matrices.columns(j, e, self.paths.element_dofs[k][jj[0], c[0]])
                 loaded = window.values @ ((self.loading[j, jj] * force[jj, c]) @ N[jj, c])
                 span = slice(window.lo, window.lo + loaded.size)
                 u_new[span] += (self.end_u[j] * loaded).real

@@ -177,3 +177,26 @@ def test_refusals():
         fem_solve.solve(make_case([(10.0, 1e6)]), cases.Run(10.0, (0.0,)), {"mass": "heavy"})
     with pytest.raises(CaseError, match=r"numerics\.fem\.element_size"):
         fem_solve.solve(make_case([(10.0, 1e6)]), cases.Run(10.0, (0.0,)), {"element_size": -1.0})
+
+
+@pytest.mark.parametrize("stages", (2, 3))
+def test_the_stage_matrices_windowed_columns_are_the_whole_beams_solve_to_rounding(stages):
+    """The Gauss-Legendre march solves each element's four columns of (M + mu C + mu^2 K)^-1 on a
+    window of the DOFs around it (fem.collocation.StageMatrices.columns): against the same
+    columns solved on the whole beam, at the pinned end (a constrained DOF: a zero column) and
+    inside, for every eigenvalue of the collocation matrix, real and complex."""
+    from fem.collocation import GaussLegendre, StageMatrices
+    case = make_case(((30.0, 20e6), (30.0, 40e6)), damping={"c": 5e3})
+    sysm = fem_solve.setup(case, 100.0, {"element_size": 0.1}).system
+    n = sysm.K.shape[0]
+    matrices = StageMatrices(GaussLegendre.of(stages), sysm.M, sysm.C, sysm.K, 1e-4, 3)
+    for k in range(matrices.mu.size):
+        for element, dofs in ((0, np.array([-1, 0, 1, 2])), (300, np.arange(599, 603))):
+            window = matrices.columns(k, element, dofs)
+            free = dofs >= 0
+            rhs = np.zeros((n, 4), complex)
+            rhs[dofs[free], np.flatnonzero(free)] = 1.0
+            whole = matrices.solve(k, rhs if matrices.factors[k][0] == "complex" else rhs.real)
+            whole[:, ~free] = 0.0
+            assert window.values.shape[0] < n / 2  # a window, not the beam
+            assert np.abs(window.at(np.arange(n)) - whole).max() < 1e-13 * np.abs(whole).max()
