@@ -5,7 +5,7 @@ its steps, and the contact force's extremes more than 20 m from the ends; then t
 between the two methods' contact forces there, as a fraction of its range. Targets: each method
 under 5 s on this machine. ``python benchmarks/vehicles.py [METHOD...]`` (default both).
 
-The FE marches this vehicle (bilateral contact springs) by its Gauss-Legendre collocation
+The FE marches this vehicle (on contact springs) by its Gauss-Legendre collocation
 (:mod:`fem.vehicle_collocation`, 23 879 steps); its Newmark march (``integrator = "newmark"``)
 takes 1 750 217 steps and took 1725 s. It also runs without its own estimate, as the bundled
 case's report does.

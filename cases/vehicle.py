@@ -405,7 +405,11 @@ class Trace:
         for a, (offset, (t_in, t_out)) in enumerate(zip(case.load.vehicle.offsets, windows)):
             times = t_in + trace_times(t_out - t_in, sample)
             x = case.load_start + case.load.direction * (v * times - offset)
-            out.append(cls(times, x, *(series[a](times) for series in values), offset=float(offset)))
+            force, wheel, body, acceleration = (series[a](times) for series in values)
+            if rates is not None and case.load.vehicle.unilateral:
+                # a cubic between a flying step end (F = F' = 0) and a landing one may dip below 0
+                force = np.maximum(force, 0.0)
+            out.append(cls(times, x, force, wheel, body, acceleration, offset=float(offset)))
         return out[0] if len(out) == 1 else replace(out[0], axles=tuple(out))
 
     def with_fields(self, **fields) -> "Trace":

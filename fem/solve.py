@@ -3,7 +3,7 @@
 Numerics (``[numerics.fem]`` or CLI flags): ``element`` (Hermite or spline), ``element_size``
 h (m), ``dt`` (s) or ``dt_factor`` (dt = dt_factor h / v), ``mass``, ``foundation``, ``load``,
 ``beta``, ``gamma``, ``alpha`` (HHT), ``integrator`` (``newmark``, or ``gauss-legendre`` with
-``stages``: the default for a vehicle on bilateral contact springs, :mod:`fem.vehicle_collocation`)
+``stages``: the default for a vehicle on contact springs, :mod:`fem.vehicle_collocation`)
 and ``estimate`` (the same run at 2 dt gives the method's own error estimate). Every result
 reports the h, dt and integrator it used.
 
@@ -52,7 +52,7 @@ MAX_MESH_ORDER = 3.0
 MESH_SAFETY = 2.0
 
 # Newmark / HHT marches every load; the Gauss-Legendre collocation (fem.collocation) marches a
-# vehicle on bilateral contact springs, whose ringing needs its order (fem.vehicle_collocation).
+# vehicle on contact springs, whose ringing needs its order (fem.vehicle_collocation).
 NEWMARK, COLLOCATION = "newmark", "gauss-legendre"
 INTEGRATORS = (NEWMARK, COLLOCATION)
 COLLOCATION_STAGES = 3
@@ -79,8 +79,8 @@ OPTIONS = (
     Option("estimate", "bool", True, "own error estimate: the same run at 2 dt and on meshes of 2 h and 4 h "
            "(costs about 1.25 runs)"),
     Option("integrator", "choice", None, "time integration: newmark (Newmark / HHT) or gauss-legendre "
-           "(collocation, order 2 stages; vehicles on bilateral contact springs) (default: gauss-legendre where "
-           "it applies, else newmark)", choices=INTEGRATORS),
+           "(collocation, order 2 stages; vehicles on contact springs) (default: gauss-legendre where it "
+           "applies, else newmark)", choices=INTEGRATORS),
     Option("stages", "int", None, f"gauss-legendre stages: 2 (order 4) or 3 (order 6) (default: {COLLOCATION_STAGES})",
            minimum=min(STAGES), maximum=max(STAGES)),
 )
@@ -127,8 +127,6 @@ def collocation_applies(case: Case) -> str | None:
         return "it marches vehicles only (a constant force takes newmark)"
     if vehicle.rigid:
         return "a rigid contact's wheel rides on the beam's acceleration (give k_contact, or take newmark)"
-    if vehicle.unilateral:
-        return "a unilateral contact's losses and landings fall inside its steps (take newmark)"
     return None
 
 

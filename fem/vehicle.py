@@ -1,7 +1,6 @@
 """A vehicle in the Newmark march: its coordinates beside the beam's, the contact force solved
-at every step. (A vehicle on bilateral contact springs takes the Gauss-Legendre march of
-:mod:`fem.vehicle_collocation` by default; this march carries every contact, rigid and
-unilateral ones too.)
+at every step. (A vehicle on contact springs takes the Gauss-Legendre march of
+:mod:`fem.vehicle_collocation` by default; this march carries every contact, rigid ones too.)
 
 The beam carries the contact force F = W + dF through the shape functions N(x_c) of the
 element under the contact point x_c(t) (:mod:`fem.beam_element`); the HHT-alpha step of

@@ -31,8 +31,10 @@ step's end is the spring's at the end state, and its rate there (the moving poin
 N^T u' + V N'^T u) lets the trace interpolate the step by cubic Hermite polynomials instead of
 straight lines.
 
-Bilateral contacts only: a loss of contact is an event inside a step, across which the
-collocation polynomial does not hold (the Newmark march takes unilateral and rigid contacts).
+A unilateral contact leaves the rail at the stages where its spring would pull (F = 0 there)
+and lands where it would press again, stage by stage, as the global modes do step by step: a
+loss or a landing falls inside a step, where the collocation polynomial does not hold, so the
+march is of low order across it. Rigid contacts take the Newmark march (:mod:`fem.vehicle`).
 """
 from __future__ import annotations
 
@@ -129,7 +131,7 @@ class CollocationMarch:
         self.paths = StagePaths(case, mesh, element, to_free, self.velocity_x, v, grid, rule, t_end)
         self.Mv, self.Cv, self.Kv = vehicle.matrices()
         self.own = OwnStages.of(rule, self.Mv, self.Cv, self.Kv, dt)
-        self.W, self.k_c = vehicle.weight, vehicle.k_contact
+        self.W, self.k_c, self.unilateral = vehicle.weight, vehicle.k_contact, vehicle.unilateral
         self.axles = A = len(vehicle.offsets)
         # C enters through the stage matrices alone (the stages' velocities are the unknowns)
         self.M_band = np.asfortranarray(to_banded(sysm.M, BAND))
@@ -179,12 +181,27 @@ class CollocationMarch:
         return w0, G.reshape(s * A, s * A), sources
 
     def increments(self, k: int, w0, G, state):
-        """The stage increments dF (s A, stage-major) of every axle's spring, 0 off the beam."""
+        """The stage increments dF (s A, stage-major) of every axle's spring, 0 off the beam. A
+        unilateral contact that would pull at a stage leaves the rail there (F = 0, dF = -W, its
+        spring's condition dropped) and the others solve without it, until none pulls: the
+        global modes' lift-off, stage by stage."""
         on = self.paths.on[k].ravel()
         z0 = (state @ self.own.Pz.T).T  # (s, A): the wheels' stage displacements without increments
         system = np.where(on[:, None], self.eye / self.k_c - self.R + G * on[None, :], self.eye)
         rhs = np.where(on, (z0 - w0 - self.paths.ridge[k]).ravel() - G @ (on * self.W), 0.0)
-        return np.linalg.solve(system, rhs)
+        increment = np.linalg.solve(system, rhs)
+        if not self.unilateral:
+            return increment
+        lost = np.zeros(on.size, bool)
+        while True:
+            pulling = on & ~lost & (self.W + increment < 0.0)
+            if not pulling.any():
+                return increment
+            lost |= pulling
+            keep = np.flatnonzero(~lost)
+            increment = np.where(lost, -self.W, 0.0)
+            increment[keep] = np.linalg.solve(system[np.ix_(keep, keep)],
+                                              rhs[keep] - system[np.ix_(keep, np.flatnonzero(lost))] @ increment[lost])
 
     def end_of_step(self, k: int, u, vel, stage0, sources, increment):
         """(u, u') at the step's end: the stages loaded by the contact forces F = W + dF."""
@@ -231,7 +248,7 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
         u, vel = u_new, v_new
         states[k + 1] = state
         at_contacts[k + 1, 0], at_contacts[k + 1, 1] = u[paths.dofs_end[k + 1]], vel[paths.dofs_end[k + 1]]
-    ends = _ends(paths, at_contacts, states, run.Mv, run.Cv, run.Kv, run.W, run.k_c, run.velocity_x)
+    ends = _ends(paths, at_contacts, states, run.Mv, run.Cv, run.Kv, run.W, run.k_c, run.velocity_x, run.unilateral)
     return VehicleHistory(grid, paths.x_end, *ends[:4], steps, rates=ends[4:])
 
 
@@ -241,12 +258,12 @@ def _real_where_real(rule: GaussLegendre, values) -> list:
     return [x.real if w == 1.0 else x for x, w in zip(values, rule.weight)]
 
 
-def _ends(paths, at_contacts, states, Mv, Cv, Kv, W, k_c, velocity_x):
+def _ends(paths, at_contacts, states, Mv, Cv, Kv, W, k_c, velocity_x, unilateral):
     """Every axle's F, z_w, z_b and z_b'' at the step ends, then their rates ((steps + 1, A)
     each), from the beam at the contacts' DOFs (steps + 1, 2, A, 4) and the vehicles' states
     (steps + 1, A, 2 m): the spring's increment k_c (z_w - N^T u - r) and its rate k_c (z_w' -
     N^T u' - V N'^T u - V r') at the moving point, the body's acceleration and jerk from its
-    equation of motion M z'' + C z' + K z = -e_w dF."""
+    equation of motion M z'' + C z' + K z = -e_w dF (a unilateral wheel off the rail: dF = -W)."""
     m = Mv.shape[0]
     on, N, slope = paths.on_end, paths.N_end, paths.slope_end
     u, vel = at_contacts[:, 0], at_contacts[:, 1]
@@ -255,6 +272,9 @@ def _ends(paths, at_contacts, states, Mv, Cv, Kv, W, k_c, velocity_x):
     w_rate = (N * vel).sum(axis=-1) + velocity_x * (slope * u).sum(axis=-1)
     increment = on * k_c * (z[..., -1] - w - paths.ridge_end)
     rate = on * k_c * (zv[..., -1] - w_rate - velocity_x * paths.ridge_slope_end)
+    if unilateral:  # a wheel off the rail: no force, and none changing
+        flying = W + increment < 0.0
+        increment, rate = np.where(flying, -W, increment), np.where(flying, 0.0, rate)
     wheel = np.zeros(m)
     wheel[-1] = 1.0
     Minv = np.linalg.inv(Mv)

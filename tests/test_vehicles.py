@@ -134,7 +134,6 @@ RIGID_OSCILLATOR = {k: v for k, v in OSCILLATOR.items() if k != "k_contact"}
 
 
 @pytest.mark.parametrize("vehicle,options,field,words", [
-    (OSCILLATOR | {"contact": "unilateral"}, {"integrator": "gauss-legendre"}, "integrator", "unilateral"),
     (RIGID_OSCILLATOR, {"integrator": "gauss-legendre"}, "integrator", "rigid contact"),
     (None, {"integrator": "gauss-legendre"}, "integrator", "vehicles only"),
     (OSCILLATOR, {"stages": 4}, "stages", "4"),
@@ -145,7 +144,7 @@ RIGID_OSCILLATOR = {k: v for k, v in OSCILLATOR.items() if k != "k_contact"}
     (OSCILLATOR, {"integrator": "runge-kutta"}, "integrator", "runge-kutta"),
 ])
 def test_fe_integrator_settings_that_do_not_fit_the_case_are_refused_by_name(vehicle, options, field, words):
-    """The Gauss-Legendre march takes vehicles on bilateral contact springs, its own stages (2 or 3)
+    """The Gauss-Legendre march takes vehicles on contact springs, its own stages (2 or 3)
     and none of Newmark's settings; Newmark takes no stages."""
     case = vehicle_case(vehicle=vehicle) if vehicle is not None else constant_force_case(vehicle_case())
     with pytest.raises(CaseError, match=rf"numerics\.fem\.{field}:.*{re.escape(words)}"):
@@ -153,10 +152,9 @@ def test_fe_integrator_settings_that_do_not_fit_the_case_are_refused_by_name(veh
 
 
 def test_the_cli_refuses_an_integrator_that_cannot_march_the_case_in_one_line_with_exit_2(tmp_path, capsys):
-    err = cli_refusal(tmp_path, capsys, "vehicle_case_study_2.toml", 'kind = "oscillator"',
-                      'kind = "oscillator"\ncontact = "unilateral"',
+    err = cli_refusal(tmp_path, capsys, "vehicle_case_study_2.toml", "k_contact = 2.0e9", "",
                       ("run", "--method", "fem", "--v", "100", "--positions", "0", "--integrator", "gauss-legendre"))
-    assert len(err) == 1 and "numerics.fem.integrator" in err[0] and "unilateral" in err[0]
+    assert len(err) == 1 and "numerics.fem.integrator" in err[0] and "rigid contact" in err[0]
 
 
 def test_unilateral_contact_needs_a_contact_spring():
@@ -417,17 +415,23 @@ def wheel_over_a_dip(depth, length, v, m_wheel, k_contact, contact):
     return vehicle_case(segments=UNILATERAL_TRACK, vehicle=wheel, v=v, irregularities=[dip])
 
 
-@pytest.mark.parametrize("method", VEHICLE_METHODS)
+# a method and its settings: the global modes and the FE's Newmark at 1e-5 s, the FE's
+# Gauss-Legendre march at its default step
+UNILATERAL_RUNS = {"global-modes": ("global-modes", {"dt": 1e-5}), "fem": ("fem", FAST["fem"]),
+                   "fem-newmark": ("fem", FAST["fem"] | {"integrator": "newmark", "dt": 1e-5})}
+
+
+@pytest.mark.parametrize("runner", UNILATERAL_RUNS)
 @settings(max_examples=examples(3), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(depth=st.floats(0.5e-3, 3e-3), length=st.floats(0.3, 2.0), v=st.floats(20.0, 80.0),
        m_wheel=st.floats(200.0, 2000.0), k_contact=st.floats(5e8, 2e9))
 def test_a_unilateral_wheel_flies_freely_where_it_loses_contact_and_else_is_the_bilateral_one(
-        method, depth, length, v, m_wheel, k_contact):
+        runner, depth, length, v, m_wheel, k_contact):
     """Where the bilateral contact never pulls, the unilateral run is the same run, bit for bit.
     Where it loses contact, each reported interval has F = 0 and the wheel in free flight: its
     increment from static equilibrium accelerates at g (second differences of the trace). The FE
-    marches both by Newmark (its Gauss-Legendre march takes bilateral contacts only)."""
-    options = FAST[method] | {"dt": 1e-5} | ({"integrator": "newmark"} if method == "fem" else {})
+    by both its integrators."""
+    method, options = UNILATERAL_RUNS[runner]
     run = Run(v, (0.0,))
     both = {contact: methods.run(wheel_over_a_dip(depth, length, v, m_wheel, k_contact, contact), method, run,
                                  options) for contact in ("bilateral", "unilateral")}
@@ -640,7 +644,11 @@ def test_a_light_leading_wheels_landing_throws_the_one_behind_it_off_the_rail():
         for contact in ("unilateral", "bilateral"):
             case = vehicle_case(segments=UNILATERAL_TRACK, vehicle=dict(wheel, contact=contact), v=40.0,
                                 irregularities=dip)
-            found[contact] = methods.run(case, method, Run(40.0, (0.0,)), FAST[method] | {"dt": 1e-5}).vehicle
+            # the FE's Gauss-Legendre march at its default 1.6e-4 s put the leading wheel's landing a
+            # sample (1e-4 s) early: 1.1 ms before the trailing one lets go; at 2e-5 s every interval
+            # is the global modes' and Newmark's at 1e-5 s to the sample
+            step = {"dt": 1e-5} if method == "global-modes" else {"dt": 2e-5}
+            found[contact] = methods.run(case, method, Run(40.0, (0.0,)), FAST[method] | step).vehicle
         leading, trailing = found["unilateral"].axles
         for axle in (leading, trailing):
             for start, end in axle.contact_lost:
