@@ -138,28 +138,33 @@ def ringing_drift(case: Case, v: float, dt: float, method: str, stages: int = 1)
 
 # A Gauss-Legendre march (the FE's collocation) errs less by the ringing's drift than by the
 # steps per period of the contact's ringing and of the mesh's modes the contact excites: the
-# default takes dt = COLLOCATION_STEP_FRACTION / omega (omega the estimate of
-# cases.vehicle.contact_frequency) and a longer step than COLLOCATION_STEP_WARNING / omega warns.
-# Measured with case study 2's vehicle at 83.3 m/s and three stages, h = 0.125 m, against global
-# modes with twice their default modes and half their step: on the whole case study, the contact
-# force 3.8e-3 of its range off at omega dt = 0.30 (dt = 1.0e-4 s), 6.5e-3 at 0.42 and 4.0e-3 at
-# 0.18 (the mesh's own error); on 30 m + 30 m 2.2e-3 at 0.30 (1.2e-3 at 0.15), and 1.2e-2 off a
-# run at an eighth of the step at 0.60.
-COLLOCATION_STEP_FRACTION = 0.3
-COLLOCATION_STEP_WARNING = 0.45
+# default takes dt = COLLOCATION_STEP_FRACTION[s] / omega (omega the estimate of
+# cases.vehicle.contact_frequency, s the stages) and a longer step than
+# COLLOCATION_STEP_WARNING[s] / omega warns. Measured with case study 2's vehicle at 83.3 m/s,
+# against global modes with twice their default modes and half their step, as the contact
+# force's largest error more than 20 m (10 m on the short track) from the ends, a fraction of its
+# range:
+# - three stages on the whole case study (h = 0.058 m): 3.8e-3 at omega dt = 0.30 (dt = 1.0e-4
+#   s), 6.5e-3 at 0.42, 2.6e-2 at 0.60 and 4.0e-3 at 0.18 (the mesh's own error); on 30 m + 30 m
+#   2.2e-3 at 0.30 and 4.5e-3 at 0.45;
+# - two stages on 30 m + 30 m: 3.8e-2 at 0.30, 4.6e-3 at 0.15, 1.9e-3 at 0.10, 1.5e-3 at 0.075;
+#   on the whole case study 1.0e-2 at 0.15.
+COLLOCATION_STEP_FRACTION = {2: 0.1, 3: 0.3}
+COLLOCATION_STEP_WARNING = {2: 0.15, 3: 0.45}
 
 
-def collocation_step(case: Case, dt: float, method: str) -> tuple[str, ...]:
+def collocation_step(case: Case, dt: float, method: str, stages: int) -> tuple[str, ...]:
     """A Gauss-Legendre step too long for a vehicle's contact (see COLLOCATION_STEP_FRACTION)."""
     if case.load is None or case.load.vehicle is None:
         return ()
     from .vehicle import contact_frequency
     omega = contact_frequency(case)
-    if omega * dt > COLLOCATION_STEP_WARNING * (1 + 1e-9):
+    bound = COLLOCATION_STEP_WARNING[stages]
+    if omega * dt > bound * (1 + 1e-9):
         return (f"{method}: dt = {dt:g} s is {omega * dt:.3g} / omega of the contact's {omega / (2 * math.pi):.4g} Hz "
-                f"estimate, more than {COLLOCATION_STEP_WARNING:g}: the Gauss-Legendre march's contact force may be "
-                f"off by a percent or more (dt = {COLLOCATION_STEP_FRACTION / omega:.3g} s keeps it within about "
-                "0.5 %)",)
+                f"estimate, more than {bound:g} for {stages} stages: the Gauss-Legendre march's contact force may be "
+                f"off by a percent or more (dt = {COLLOCATION_STEP_FRACTION[stages] / omega:.3g} s keeps it within "
+                "about 0.5 %)",)
     return ()
 
 

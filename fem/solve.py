@@ -63,7 +63,8 @@ OPTIONS = (
     Option("element_size", "float", None, "element size h, m (default: min(0.25, wavelength / 20); 0.125 "
            "under a vehicle)", positive=True),
     Option("dt", "float", None, "time step, s (default: min(h / (4 v), 0.03 / omega_c), and under a vehicle "
-           "at most 0.01 / its contact frequency; gauss-legendre: 0.3 / the contact frequency, at most h / (4 v))",
+           "at most 0.01 / its contact frequency; gauss-legendre: 0.3 (3 stages) or 0.1 (2 stages) / the contact "
+           "frequency, at most h / (4 v))",
            positive=True),
     Option("dt_factor", "float", None, "time step as a multiple of h / v (instead of dt)", positive=True),
     Option("mass", "choice", "consistent", "mass matrix", choices=assembly.MASS),
@@ -131,15 +132,15 @@ def collocation_applies(case: Case) -> str | None:
 
 
 def default_collocation_step(case: Case, v: float, h: float, stages: int) -> float:
-    """The Gauss-Legendre march's dt: resolution.COLLOCATION_STEP_FRACTION / omega (the contact's
-    estimate), at most h / (4 v), and at most the free-wave step whose phase error per step is
+    """The Gauss-Legendre march's dt: resolution.COLLOCATION_STEP_FRACTION[stages] / omega (the
+    contact's estimate), at most h / (4 v), and at most the free-wave step whose phase error per step is
     Newmark's at the shared bound STEP_PERIOD_FRACTION / omega_c (C_1 0.03^3 = C_s theta^(2 s + 1))."""
     travel = STEP_ELEMENT_FRACTION * h / v if v > 0 else np.inf
     without = replace(case, load=replace(case.load, vehicle=None))
     theta = (resolution.pade_phase_error(1) * STEP_PERIOD_FRACTION**3 / resolution.pade_phase_error(stages)) \
         ** (1.0 / (2 * stages + 1))
     free_wave = default_step_bound(without, v) * theta / STEP_PERIOD_FRACTION if v > 0 else np.inf
-    return float(min(travel, free_wave, resolution.COLLOCATION_STEP_FRACTION / contact_frequency(case)))
+    return float(min(travel, free_wave, resolution.COLLOCATION_STEP_FRACTION[stages] / contact_frequency(case)))
 
 
 def default_time_step(case: Case, v: float, h: float) -> float:
@@ -361,7 +362,7 @@ class FiniteElements(Method):
         warned = resolution.element_size(case, run.v, float(s.mesh.h.max()), METHOD) + \
             resolution.time_step(case, run.v, s.dt, METHOD) + \
             resolution.ringing_drift(case, run.v, s.dt, METHOD, stages) + \
-            (resolution.collocation_step(case, s.dt, METHOD) if collocation else ()) + \
+            (resolution.collocation_step(case, s.dt, METHOD, stages) if collocation else ()) + \
             resolution.element_passing(case, run.v, float(s.mesh.h.max()), METHOD)
         trace = None if history is None else Trace.from_steps(
             case, run.v, history.t, history.force.T, history.wheel.T, history.body.T, history.body_acceleration.T,

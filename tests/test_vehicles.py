@@ -803,16 +803,18 @@ def test_both_fe_integrators_carry_a_vehicle_on_a_contact_spring_as_the_global_m
     assert force_agreement(modes.vehicle, fe.vehicle, (-10.0, 10.0), 1.0) < 1e-2
 
 
-def test_a_gauss_legendre_step_too_long_for_the_contact_warns_and_its_force_is_off_by_percents():
-    """The FE's collocation at 0.9 / omega_c (three times its default step, omega_c the contact's
-    estimate) on 10 m + 10 m at 100 m/s: the run warns, the warning is in the result, and its
-    contact force really is more than 1 % of its range off the global modes' (measured 4.4e-2;
-    at 0.45 / omega_c, the warning's bound, 2.4e-3; at the default 0.3, 9.8e-4)."""
+@pytest.mark.parametrize("stages,fraction", [(3, 0.9), (2, 0.3)])
+def test_a_gauss_legendre_step_too_long_for_the_contact_warns_and_its_force_is_off_by_percents(stages, fraction):
+    """The FE's collocation at three times its default step (fraction / omega_c, omega_c the
+    contact's estimate) on 10 m + 10 m at 100 m/s: the run warns, the warning is in the result,
+    and its contact force really is more than 1 % of its range off the global modes' (measured:
+    three stages 4.4e-2 at 0.9, 2.4e-3 at the warning's 0.45, 9.8e-4 at the default 0.3; two
+    stages 1.6e-2 at 0.3, 1.8e-3 at the warning's 0.15, 9.5e-4 at the default 0.1)."""
     case = vehicle_case(segments=((10.0, 20e6), (10.0, 40e6)), v=100.0)
     run = Run(100.0, (0.0,))
-    long_step = 0.9 / cases.vehicle.contact_frequency(case)
+    long_step = fraction / cases.vehicle.contact_frequency(case)
     with pytest.warns(cases.ResolutionWarning, match="Gauss-Legendre march"):
-        fe = methods.run(case, "fem", run, FAST["fem"] | {"dt": long_step})
+        fe = methods.run(case, "fem", run, FAST["fem"] | {"dt": long_step, "stages": stages})
     assert any("Gauss-Legendre march" in w for w in fe.warnings)
     modes = methods.run(case, "global-modes", run)
     assert force_agreement(modes.vehicle, fe.vehicle, (-10.0, 10.0), 1.0) > 1e-2
