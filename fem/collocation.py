@@ -134,6 +134,8 @@ class StageMatrices:
     WINDOW_CUT = 1e-17
     # The first window's DOFs on either side of the element.
     FIRST_WINDOW = 48
+    # Distinct factored windows kept (each segment's interior one, and those near its ends).
+    CACHED_WINDOWS = 64
 
     def __init__(self, rule: GaussLegendre, M, C, K, dt: float, band: int):
         self.rule, self.band, self.n = rule, band, K.shape[0]
@@ -151,6 +153,7 @@ class StageMatrices:
                 self.factors.append(("complex", _band_lu(ab, band)))
         self._columns = [OrderedDict() for _ in self.mu]
         self._half = [self.FIRST_WINDOW for _ in self.mu]
+        self._window_factors = OrderedDict()
 
     def solve(self, k: int, rhs: np.ndarray) -> np.ndarray:
         kind, factor = self.factors[k]
@@ -188,19 +191,37 @@ class StageMatrices:
 
     def _solve_window(self, k: int, lo: int, hi: int, rhs: np.ndarray) -> np.ndarray:
         """S_k restricted to the DOFs lo .. hi - 1 (its band cut there), solved for ``rhs``."""
+        factor = self._window_factor(k, lo, hi)
+        if self.factors[k][0] == "real":
+            out, _ = lapack.dpbtrs(factor, rhs, lower=0)
+            return out
+        out, _ = lapack.zgbtrs(factor[0], self.band, self.band, rhs.astype(complex), factor[1])
+        return out
+
+    def _window_factor(self, k: int, lo: int, hi: int):
+        """The factored window of S_k, factored once per distinct window: inside a segment of
+        equal elements every window is the same matrix (the same bytes), so the march factors
+        a few windows (near the ends and the changes), not one per element it crosses."""
         band, ab = self.band, self.bands[k][:, lo:hi].copy()
         size = hi - lo
         rows = np.arange(ab.shape[0])[:, None]
         cols = np.arange(size)[None, :]
-        if self.factors[k][0] == "real":  # upper storage: ab[band + i - j, j]
+        real = self.factors[k][0] == "real"
+        if real:  # upper storage: ab[band + i - j, j]
             ab[(cols + rows - band < 0)] = 0.0
-            out, _ = lapack.dpbtrs(cholesky_banded(ab, lower=False), rhs, lower=0)
-            return out
-        i = cols + rows - 2 * band  # general storage: ab[2 band + i - j, j]
-        ab[(i < 0) | (i >= size)] = 0.0
-        lub, piv = _band_lu(ab, band)
-        out, _ = lapack.zgbtrs(lub, band, band, rhs.astype(complex), piv)
-        return out
+        else:  # general storage: ab[2 band + i - j, j]
+            i = cols + rows - 2 * band
+            ab[(i < 0) | (i >= size)] = 0.0
+        key = (k, ab.tobytes())
+        factors = self._window_factors
+        if key in factors:
+            factors.move_to_end(key)
+            return factors[key]
+        factor = cholesky_banded(ab, lower=False) if real else _band_lu(ab, band)
+        factors[key] = factor
+        if len(factors) > self.CACHED_WINDOWS:
+            factors.popitem(last=False)
+        return factor
 
 
 def _band_lu(ab: np.ndarray, band: int):
