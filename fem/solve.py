@@ -80,7 +80,7 @@ OPTIONS = (
     Option("estimate", "bool", True, "own error estimate: the same run at 2 dt and on meshes of 2 h and 4 h "
            "(costs about 1.25 runs)"),
     Option("integrator", "choice", None, "time integration: newmark (Newmark / HHT) or gauss-legendre "
-           "(collocation, order 2 stages; vehicles on contact springs) (default: gauss-legendre where it "
+           "(collocation of order 2 x stages; vehicles on contact springs) (default: gauss-legendre where it "
            "applies, else newmark)", choices=INTEGRATORS),
     Option("stages", "int", None, f"gauss-legendre stages: 2 (order 4) or 3 (order 6) (default: {COLLOCATION_STAGES})",
            minimum=min(STAGES), maximum=max(STAGES)),
