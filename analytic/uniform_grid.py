@@ -42,11 +42,39 @@ def hermite_weights(points: int) -> np.ndarray:
                      0.5 * u3 - u4 + 0.5 * u5])
 
 
-def powers(e0: np.ndarray, rate: np.ndarray, count: int) -> np.ndarray:
+class Scratch:
+    """Work arrays reused from one call to the next (a march's blocks, which repeat the same
+    sizes): a large array made fresh at every block costs more in page faults than in
+    arithmetic, the kernel zeroing each page it hands back (case study 2's vehicle at 300 km/h:
+    9 s of system time in 21 s). :meth:`array` gives a view of a buffer kept under its name,
+    grown when a call needs more; a name's previous contents are overwritten, so one Scratch
+    serves one thread, and a result that must outlive the next call is copied out.
+
+    >>> scratch = Scratch()
+    >>> a = scratch.array("terms", (2, 3)); b = scratch.array("terms", (3,))
+    >>> bool(np.shares_memory(a, b))
+    True
+    """
+
+    def __init__(self):
+        self._buffers: dict = {}
+
+    def array(self, name: str, shape, dtype=float) -> np.ndarray:
+        size = int(np.prod(shape))
+        key = (name, np.dtype(dtype))
+        buffer = self._buffers.get(key)
+        if buffer is None or buffer.size < size:
+            buffer = self._buffers[key] = np.empty(size, dtype)
+        return buffer[:size].reshape(shape)
+
+
+def powers(e0: np.ndarray, rate: np.ndarray, count: int, out: np.ndarray | None = None) -> np.ndarray:
     """exp(e0 + rate i) for i < count, (m, count, N) from e0 and rate (N, m): the filled run
     doubled by products, p[n:2n] = p[:n] exp(rate n) (a complex exponential costs 30 ns, a product
-    2; the rounding grows as (i + log2 i) eps, 2e-13 over a block's thousand points)."""
-    out = np.empty((rate.shape[1], count, rate.shape[0]), complex)
+    2; the rounding grows as (i + log2 i) eps, 2e-13 over a block's thousand points); into
+    ``out`` if given."""
+    if out is None:
+        out = np.empty((rate.shape[1], count, rate.shape[0]), complex)
     out[:, 0] = np.exp(e0).T
     factor = np.exp(rate).T[:, None, :]
     filled = 1
@@ -58,34 +86,44 @@ def powers(e0: np.ndarray, rate: np.ndarray, count: int) -> np.ndarray:
     return out
 
 
-def grid_sum(coef: np.ndarray, e0: np.ndarray, rate: np.ndarray, count: int) -> np.ndarray:
+def grid_sum(coef: np.ndarray, e0: np.ndarray, rate: np.ndarray, count: int, out: np.ndarray | None = None,
+             scratch: Scratch | None = None) -> np.ndarray:
     """Re sum_m coef exp(e0 + rate j) for j < count: (..., count, N), the grid point first (a
     march reads one point's N values at a time); e0 and rate are (N, m), coef (..., N, m):
     several coefficient sets share the exponentials. Callers keep Re(e0 + rate j) bounded over
-    the grid (the segments' anchored terms do)."""
+    the grid (the segments' anchored terms do). Into ``out`` if given, its work arrays from
+    ``scratch`` (default: fresh ones)."""
     shape = coef.shape[:-2]
-    N = coef.shape[-2]
+    N, m = coef.shape[-2], rate.shape[1]
+    if out is None:
+        out = np.empty(shape + (count, N))
     if count == 0:
-        return np.zeros(shape + (0, N))
+        return out
+    scratch = scratch or Scratch()
     largest = float(np.abs(rate).max())
     span = int(max(1, min(count, REACH / largest))) if largest > 0 else count
     by_term = np.swapaxes(coef, -1, -2)[..., :, None, :]  # (..., m, 1, N): the terms' sums are slab sums
     if span < 2:  # no points between nodes to gain: every point exactly
-        exact = powers(e0, rate, count)
-        out = np.zeros(shape + (count, N))
-        for m in range(rate.shape[1]):
-            out += (by_term[..., m, :, :] * exact[m]).real
+        exact = powers(e0, rate, count, scratch.array("powers", (m, count, N), complex))
+        out[...] = 0.0
+        for term in range(m):
+            out += (by_term[..., term, :, :] * exact[term]).real
         return out
     intervals = -(-count // span)
-    terms = by_term * powers(e0, rate * span, intervals + 1)  # (..., m, nodes, N)
+    nodes = powers(e0, rate * span, intervals + 1, scratch.array("powers", (m, intervals + 1, N), complex))
+    terms = np.multiply(by_term, nodes, out=scratch.array("terms", shape + (m, intervals + 1, N), complex))
     scaled = (rate.T * span)[:, None, :]  # d/du on an interval of unit length
-    data = np.empty(shape + (intervals + 1, 3, N))  # f, f', f'' at the nodes
+    data = scratch.array("data", shape + (intervals + 1, 3, N))  # f, f', f'' at the nodes
+    summed = scratch.array("summed", shape + (intervals + 1, N), complex)
     for derivative in range(3):
         if derivative:
             terms *= scaled
-        data[..., derivative, :] = terms.sum(-3).real
+        data[..., derivative, :] = np.sum(terms, axis=-3, out=summed).real
     # (..., intervals, 6, N): each interval's (f0, f0', f0'', f1, f1', f1'')
-    ends = np.concatenate([data[..., :-1, :, :], data[..., 1:, :, :]], axis=-2)
+    ends = scratch.array("ends", shape + (intervals, 6, N))
+    ends[..., :3, :] = data[..., :-1, :, :]
+    ends[..., 3:, :] = data[..., 1:, :, :]
     # (span, 6) @ (..., intervals, 6, N) -> (..., intervals, span, N): the points in grid order
-    values = hermite_weights(span).T @ ends
-    return values.reshape(shape + (-1, N))[..., :count, :]
+    values = np.matmul(hermite_weights(span).T, ends, out=scratch.array("values", shape + (intervals, span, N)))
+    out[...] = values.reshape(shape + (-1, N))[..., :count, :]
+    return out

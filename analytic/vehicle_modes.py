@@ -63,22 +63,26 @@ from cases.vehicle import Profile, Trace, axle_windows, contact_frequency, passa
 
 from . import duhamel, modal, statics
 from .junction import StepOperators
-from .uniform_grid import grid_sum
+from .uniform_grid import Scratch, grid_sum
 
 # Steps whose mode shapes are evaluated at once (modes x STEP_BLOCK numbers per array).
 STEP_BLOCK = 1024
 
 
-def line_shapes(modes: modal.ModeSet, x_first: float, dx: float, count: int) -> np.ndarray:
+def line_shapes(modes: modal.ModeSet, x_first: float, dx: float, count: int, out: np.ndarray | None = None,
+                scratch: Scratch | None = None) -> np.ndarray:
     """Mode shapes at the uniform grid x_first + b dx, b < count (from the left end): (count, N),
     as :meth:`modal.ModeSet.shapes` gives them (to 1.4e-9 of the terms' size:
     :mod:`analytic.uniform_grid`), segment by segment along the grid; 0 off the beam (a train's
     axle before it enters or after it leaves: not clipped to the ends, which would shift the
-    uniform grid of the points on the beam)."""
+    uniform grid of the points on the beam). Into ``out`` if given (work arrays from
+    ``scratch``)."""
     x = x_first + dx * np.arange(count)
     lo, hi = modes.segments[0].x0, modes.segments[-1].x1
     tol = 1e-12 * (hi - lo)
-    out = np.zeros((count, modes.count))
+    if out is None:
+        out = np.empty((count, modes.count))
+    covered = [count, 0]  # the points on the beam: one run, the segments being adjacent
     for i, seg in enumerate(modes.segments):
         last = i == len(modes.segments) - 1
         inside = (x >= seg.x0 - (tol if i == 0 else 0.0)) & ((x <= seg.x1 + tol) if last else (x < seg.x1))
@@ -86,7 +90,11 @@ def line_shapes(modes: modal.ModeSet, x_first: float, dx: float, count: int) -> 
         if idx.size == 0:
             continue
         first, last = idx[0], idx[-1] + 1
-        out[first:last] = grid_sum(seg.c, seg.rho * (x[first] - seg.x0 - seg.anchor), seg.rho * dx, last - first)
+        grid_sum(seg.c, seg.rho * (x[first] - seg.x0 - seg.anchor), seg.rho * dx, last - first, out[first:last],
+                 scratch)
+        covered = [min(covered[0], first), max(covered[1], last)]
+    out[:min(covered[0], count)] = 0.0
+    out[max(covered[1], covered[0]):] = 0.0
     return out
 
 
@@ -206,15 +214,18 @@ def weight_part(modes: modal.ModeSet, path: list[Pass], P: float, t0: float, t1:
     return q, dq
 
 
-def weight_steps(modes: modal.ModeSet, path: list[Pass], P: float, grid: np.ndarray, lo: int, hi: int):
+def weight_steps(modes: modal.ModeSet, path: list[Pass], P: float, grid: np.ndarray, lo: int, hi: int,
+                 out: np.ndarray | None = None, scratch: Scratch | None = None):
     """The weight's contribution over each step k = lo .. hi - 1 (from rest at its start) to
-    (q, q') at its end: (hi - lo, N) each. Full steps on one segment are exp(e0 + s (t_k -
-    t_in)) times the precomputed step response, all at once; a step in which the weight
-    changes segment is integrated exactly in parts (:func:`weight_part`)."""
+    (q, q') at its end: (2, hi - lo, N), into ``out`` if given (work arrays from ``scratch``).
+    Full steps on one segment are exp(e0 + s (t_k - t_in)) times the precomputed step response,
+    all at once; a step in which the weight changes segment is integrated exactly in parts
+    (:func:`weight_part`)."""
     t0, t1 = grid[lo:hi], grid[lo + 1:hi + 1]
     dt = grid[1] - grid[0]
-    dq = np.zeros((hi - lo, modes.count))
-    dv = np.zeros((hi - lo, modes.count))
+    if out is None:
+        out = np.empty((2, hi - lo, modes.count))
+    out[...] = 0.0
     straddles = np.zeros(hi - lo, bool)
     for p in path:
         inside = (t0 >= p.t_in) & (t1 <= p.t_out * (1 + 1e-12))
@@ -224,11 +235,10 @@ def weight_steps(modes: modal.ModeSet, path: list[Pass], P: float, grid: np.ndar
             first, last = idx[0], idx[-1] + 1
             # exp(e0 + s (t_k - t_in)): the shape terms at the step's start, along the uniform grid
             e0 = p.e0 + p.s * (t0[first] - p.t_in)
-            dq[first:last], dv[first:last] = grid_sum(P * np.array([p.step_q, p.step_v]), e0, p.s * dt,
-                                                            last - first)
+            grid_sum(P * np.array([p.step_q, p.step_v]), e0, p.s * dt, last - first, out[:, first:last], scratch)
     for b in np.flatnonzero(straddles):
-        dq[b], dv[b] = weight_part(modes, path, P, t0[b], t1[b])
-    return dq, dv
+        out[0, b], out[1, b] = weight_part(modes, path, P, t0[b], t1[b])
+    return out
 
 
 # The held force's share of the step-end increment: HELD_SPRING for a contact spring (the
@@ -280,15 +290,17 @@ class Axles:
         """Each axle's position from the left end at the instants t: (T, A)."""
         return case.load_start + case.load.direction * (v * np.asarray(t, float)[:, None] - self.offsets[None, :])
 
-    def weight_steps(self, modes, W, grid, lo, hi):
-        """Every axle's weight over the steps lo .. hi - 1, summed: (hi - lo, N) each of q and q'."""
-        dq, dv = np.zeros((hi - lo, modes.count)), np.zeros((hi - lo, modes.count))
+    def weight_steps(self, modes, W, grid, lo, hi, out=None, scratch: Scratch | None = None):
+        """Every axle's weight over the steps lo .. hi - 1, summed: (2, hi - lo, N), q and q',
+        into ``out`` if given (work arrays from ``scratch``)."""
+        scratch = scratch or Scratch()
+        if out is None:
+            out = np.empty((2, hi - lo, modes.count))
+        out[...] = 0.0
         for (t_in, t_out), path in zip(self.windows, self.paths):
             if t_in < grid[hi] and t_out > grid[lo]:
-                q, qd = weight_steps(modes, path, W, grid, lo, hi)
-                dq += q
-                dv += qd
-        return dq, dv
+                out += weight_steps(modes, path, W, grid, lo, hi, scratch.array("axle", out.shape), scratch)
+        return out
 
     def weight_part(self, modes, W, t0, t1):
         q, dq = np.zeros(modes.count), np.zeros(modes.count)
@@ -355,15 +367,21 @@ class Marcher:
         self.dF = np.zeros((steps + 1, A))
         self.increment = 0.0 if A == 1 else np.zeros(A)  # dF at the step ends, the latest
         self.space = Workspace.of(modes, own, op, axles)
+        self.geometry_spaces = [None, None]  # made by the first blocks that need them (geometry)
 
     def blocks(self):
         """(lo, hi) of every block of steps."""
         return [(lo, min(self.steps, lo + STEP_BLOCK)) for lo in range(0, self.steps, STEP_BLOCK)]
 
     def geometry(self, lo: int, hi: int) -> "Geometry":
+        """The steps lo .. hi - 1's geometry, in the space of the block's parity: it stays valid
+        while the next block's is made (:func:`prefetched` holds at most these two)."""
+        parity = (lo // STEP_BLOCK) % 2
+        if self.geometry_spaces[parity] is None:
+            self.geometry_spaces[parity] = GeometrySpace.of(self.axles.count, STEP_BLOCK, self.modes.count)
         return Geometry.over(self.modes, self.case, self.axles, self.grid, lo, hi, self.x_mid[lo],
                              self.case.load.direction * self.v * self.dt, self.profile[lo + 1:hi + 1],
-                             self.active[lo + 1:hi + 1])
+                             self.active[lo + 1:hi + 1], self.geometry_spaces[parity])
 
     def advance(self, geometry: "Geometry", lo: int, hi: int) -> None:
         """Take the steps lo .. hi - 1 over their ``geometry``."""
@@ -512,18 +530,24 @@ class Geometry:
     active: np.ndarray
 
     @classmethod
-    def over(cls, modes, case, axles, grid, lo, hi, x_mid, dx, profile, active) -> "Geometry":
+    def over(cls, modes, case, axles, grid, lo, hi, x_mid, dx, profile, active,
+             space: "GeometrySpace | None" = None) -> "Geometry":
         """The steps lo .. hi - 1 of ``grid``, the leading axle's first mid position x_mid (from
-        the left end) and the contacts' travel per step dx (signed)."""
+        the left end) and the contacts' travel per step dx (signed); its large arrays views of
+        ``space`` if given (valid until the space makes another block)."""
         B, A, N = hi - lo, axles.count, modes.count
         d = case.load.direction
+        space = space or GeometrySpace.of(A, B, N)
         # the shapes at the steps' mid and end positions, alternately on one grid of half steps
-        both = np.zeros((A, 2 * B, N))
+        both = space.shapes[:, :2 * B]
         for a, offset in enumerate(axles.offsets):
             if active[:, a].any():
-                both[a] = line_shapes(modes, x_mid - d * offset, 0.5 * dx, 2 * B)
+                line_shapes(modes, x_mid - d * offset, 0.5 * dx, 2 * B, both[a], space.scratch)
+            else:
+                both[a] = 0.0
         phi_mid, phi_end = both[:, 0::2], both[:, 1::2]
-        weight_q, weight_v = axles.weight_steps(modes, case.load.vehicle.weight, grid, lo, hi)
+        weight_q, weight_v = axles.weight_steps(modes, case.load.vehicle.weight, grid, lo, hi, space.weight[:, :B],
+                                                space.scratch)
         x_end = x_mid + 0.5 * dx + dx * np.arange(B)[:, None] - d * axles.offsets[None, :]  # (B, A)
         return cls(phi_mid, phi_end, weight_q, weight_v, _residual(case, modes, x_end, phi_end), profile, active)
 
@@ -536,6 +560,23 @@ class Geometry:
         return Geometry(self.phi_end[:, 0::2], self.phi_end[:, 1::2],
                         qq * q0 + qv * v0 + self.weight_q[1::2], vq * q0 + vv * v0 + self.weight_v[1::2],
                         self.residual[1::2], self.profile[1::2], self.active[1::2])
+
+
+@dataclass(frozen=True)
+class GeometrySpace:
+    """The large arrays of one block's :class:`Geometry`, made once per march and reused
+    (:class:`uniform_grid.Scratch`: fresh ones cost more in page faults than in arithmetic):
+    the shapes at the half-step grid (A, 2 block, N), the weights' step (2, block, N) and the
+    work arrays of their sums of exponentials. A march alternates two, one filled in the
+    geometry's worker thread while the other is marched (:func:`prefetched`)."""
+
+    shapes: np.ndarray
+    weight: np.ndarray
+    scratch: Scratch
+
+    @classmethod
+    def of(cls, axles: int, block: int, modes: int) -> "GeometrySpace":
+        return cls(np.empty((axles, 2 * block, modes)), np.empty((2, block, modes)), Scratch())
 
 
 @dataclass(frozen=True)

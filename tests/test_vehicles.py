@@ -526,6 +526,30 @@ def test_the_march_with_its_geometry_made_ahead_in_a_thread_is_the_march_made_bl
                           vehicle_modes.marches(modes, case, 100.0, steps, times)[0].force)
 
 
+def test_every_block_geometry_made_in_a_reused_space_is_the_one_made_in_fresh_arrays():
+    """A march alternates two geometry spaces (vehicle_modes.GeometrySpace) instead of fresh
+    arrays per block: whatever a block does not write keeps the block before last's numbers.
+    A bogie on 30 m: the trailing axle enters within the first block and the leading one leaves
+    within the fourth (shapes off the beam: 0), and in the short fifth only the trailing one is
+    left (the leading axle's slot: 0), each over a space that held both axles on the beam."""
+    from analytic import global_modes, vehicle_modes
+    case = train_case((0.0, BOGIE))
+    modes = global_modes.damped_modes(case, 60).modes
+    steps = 4 * vehicle_modes.STEP_BLOCK + 38
+    reused, fresh = (vehicle_modes.Marcher(modes, case, 100.0, steps, []) for _ in range(2))
+    last = reused.blocks()[-1]
+    assert reused.active[last[0] + 1:last[1] + 1, 0].sum() == 0 < reused.active[last[0] + 1:, 1].sum()
+    for lo, hi in reused.blocks():
+        fresh.geometry_spaces = [None, None]
+        a, b = reused.geometry(lo, hi), fresh.geometry(lo, hi)
+        for field in ("phi_mid", "phi_end", "weight_q", "weight_v", "residual"):
+            assert np.array_equal(getattr(a, field), getattr(b, field)), (lo, field)
+    # and a grid from before the beam to beyond it, written over NaN: 0 off the beam at both ends
+    dirty = np.full((400, modes.count), np.nan)
+    over = vehicle_modes.line_shapes(modes, -1.0, case.length / 350, 400, dirty)
+    assert np.array_equal(over, vehicle_modes.line_shapes(modes, -1.0, case.length / 350, 400))
+
+
 @pytest.mark.parametrize("change, message", [
     ({"offsets": []}, "vehicle.offsets: must list at least one axle"),
     ({"offsets": [1.0, 3.5]}, "vehicle.offsets: the leading axle must be at offset 0"),
