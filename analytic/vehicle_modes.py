@@ -330,9 +330,9 @@ class Marcher:
     held over a step is theta dF_(k+1) + (1 - theta) dF_k (default :func:`held_share`).
 
     The state is (2, N + A m): row 0 the coordinates q, row 1 their rates, the beam's modes
-    first. Over a step it goes to A state + weight + held units (:class:`Block`), A the free
-    transition (diagonal in the mode, 2 x 2 in (q, q'): state * diagonal + state[::-1] *
-    across); so a step costs a few products over the modes. One axle's arrays are one rank
+    first. Over a step it goes to A state + weight + held units (:class:`Block`; the weight on
+    the beam's modes alone), A the free transition (diagonal in the mode, 2 x 2 in (q, q'):
+    state * diagonal + state[::-1] * across); so a step costs a few products over the modes. One axle's arrays are one rank
     lower (floats for its increment), which keeps its step to scalar arithmetic."""
 
     def __init__(self, modes: modal.ModeSet, case: Case, v: float, steps: int, times, theta: float | None = None):
@@ -403,7 +403,7 @@ class Marcher:
         for b, k in enumerate(range(lo, hi)):
             previous = state
             free = diagonal * state + across * state[::-1]
-            free += weight[b]
+            free[:, :N] += weight[b]
             if single:
                 gap = start[b] * increment - float(rows[b] @ free[0]) - known[b]
                 previous_increment, increment = increment, solve[b] * gap
@@ -517,14 +517,13 @@ def lift_off(flexibility, gap, W, active):
 class Geometry:
     """What the steps lo .. hi - 1 take from the path, for A axles: the mode shapes at each
     contact's mid positions (phi_mid) and end positions (phi_end), (A, block, N) each, 0 off the
-    beam; the weights' step from rest (weight_q, weight_v: (block, N)); the residual flexibility
+    beam; the weights' step from rest (weight: (2, block, N), q and q'); the residual flexibility
     between the contacts at the end positions (residual: (block, A, A)); the profile and whether
     each axle is on the beam at the step ends ((block, A))."""
 
     phi_mid: np.ndarray
     phi_end: np.ndarray
-    weight_q: np.ndarray
-    weight_v: np.ndarray
+    weight: np.ndarray
     residual: np.ndarray
     profile: np.ndarray
     active: np.ndarray
@@ -546,20 +545,23 @@ class Geometry:
             else:
                 both[a] = 0.0
         phi_mid, phi_end = both[:, 0::2], both[:, 1::2]
-        weight_q, weight_v = axles.weight_steps(modes, case.load.vehicle.weight, grid, lo, hi, space.weight[:, :B],
-                                                space.scratch)
+        weight = axles.weight_steps(modes, case.load.vehicle.weight, grid, lo, hi, space.weight[:, :B], space.scratch)
         x_end = x_mid + 0.5 * dx + dx * np.arange(B)[:, None] - d * axles.offsets[None, :]  # (B, A)
-        return cls(phi_mid, phi_end, weight_q, weight_v, _residual(case, modes, x_end, phi_end), profile, active)
+        return cls(phi_mid, phi_end, weight, _residual(case, modes, x_end, phi_end), profile, active)
 
     def coarsened(self, fine_op) -> "Geometry":
         """The same stretch in steps twice as long: step m's mid position is the fine step 2m's
         end and its end the fine step 2m + 1's; the weight over it is the fine step 2m's response
         carried over the fine step 2m + 1 (``fine_op``, the beam's fine step) plus that step's."""
-        q0, v0 = self.weight_q[0::2], self.weight_v[0::2]
+        q0, v0 = self.weight[0, 0::2], self.weight[1, 0::2]
         qq, qv, vq, vv = fine_op.qq, fine_op.qv, fine_op.vq, fine_op.vv
-        return Geometry(self.phi_end[:, 0::2], self.phi_end[:, 1::2],
-                        qq * q0 + qv * v0 + self.weight_q[1::2], vq * q0 + vv * v0 + self.weight_v[1::2],
-                        self.residual[1::2], self.profile[1::2], self.active[1::2])
+        weight = np.empty((2,) + q0.shape)
+        for row, (a, b) in enumerate(((qq, qv), (vq, vv))):  # (a q0 + b v0) + the fine step 2m + 1's
+            np.multiply(a, q0, out=weight[row])
+            weight[row] += b * v0
+            weight[row] += self.weight[row, 1::2]
+        return Geometry(self.phi_end[:, 0::2], self.phi_end[:, 1::2], weight, self.residual[1::2], self.profile[1::2],
+                        self.active[1::2])
 
 
 @dataclass(frozen=True)
@@ -585,7 +587,7 @@ class Block:
     state of the beam's N modes and the axles' own m each (:func:`march`): the shapes at the
     contacts' mid positions (phi_mid: (A, block, N)); the contact rows (block, A, N + A m),
     whose product with the modal coordinates is w_c - z_w at each contact's end position; the
-    weights' step (block, 2, N + A m) and the response of every mode to a unit increment held
+    weights' step on the beam's modes (block, 2, N: the geometry's, transposed) and the response of every mode to a unit increment held
     at each contact (unit: (block, A, 2, N + A m)): down on the beam at the mid position, up
     on the wheel); and per step: the weights' static remainder through the residual
     flexibility plus the profile (known: (block, A)); the start increments' share of the held
@@ -614,8 +616,9 @@ class Block:
         vehicle = case.load.vehicle
         active, W, A, N = geometry.active, vehicle.weight, axles.count, modes.count
         B = active.shape[0]
-        phi_mid = geometry.phi_mid * active.T[:, :, None]  # an axle off the beam holds no force
-        rows, unit, weight = space.rows[:B], space.unit[:B], space.weight[:B]
+        # an axle off the beam holds no force
+        phi_mid = geometry.phi_mid if active.all() else geometry.phi_mid * active.T[:, :, None]
+        rows, unit = space.rows[:B], space.unit[:B]
         rows[:, :, :N] = geometry.phi_end.transpose(1, 0, 2)
         mid_by_step = phi_mid.transpose(1, 0, 2)
         np.multiply(mid_by_step, op.qc[:N], out=unit[:, :, 0, :N])
@@ -631,20 +634,19 @@ class Block:
         mask = active[:, :, None] & active[:, None, :]
         solve = np.linalg.inv(np.where(mask, flexibility, eye)) * mask
         share = (1.0 - theta) * active
-        weight[:, 0, :N], weight[:, 1, :N] = geometry.weight_q, geometry.weight_v
+        weight = geometry.weight.transpose(1, 0, 2)  # (block, 2, N): a step's (q, q') of the beam's modes
         return cls(phi_mid, rows, weight, unit, known, share, -through * share[:, None, :], flexibility, solve)
 
 
 @dataclass(frozen=True)
 class Workspace:
     """The blocks' large arrays, made once per march (a block's fresh arrays cost more in page
-    faults than in arithmetic): rows (STEP_BLOCK, A, N + A m), unit (STEP_BLOCK, A, 2, N + A m)
-    and weight (STEP_BLOCK, 2, N + A m), the axles' own slots filled here: their rows -psi_wheel
-    for good, their weights 0, their unit responses by :meth:`own_units`."""
+    faults than in arithmetic): rows (STEP_BLOCK, A, N + A m) and unit (STEP_BLOCK, A, 2, N + A m),
+    the axles' own slots filled here: their rows -psi_wheel for good, their unit responses by
+    :meth:`own_units`."""
 
     rows: np.ndarray
     unit: np.ndarray
-    weight: np.ndarray
     own_response: np.ndarray  # (A, 2, m): each axle's own modes under its unit increment
     beam_modes: int
 
@@ -658,7 +660,7 @@ class Workspace:
             mine = slice(N + a * m, N + (a + 1) * m)
             rows[:, a, mine] = -own.wheel
             response[a] = -own.wheel * np.array([op.qc[mine], op.vc[mine]])  # dF pushes the wheel up
-        return cls(rows, unit, np.zeros((STEP_BLOCK, 2, total)), response, N)
+        return cls(rows, unit, response, N)
 
     def own_units(self, active) -> None:
         """The axles' own unit responses over the block's steps, 0 off the beam: active (B, A)."""

@@ -542,7 +542,7 @@ def test_every_block_geometry_made_in_a_reused_space_is_the_one_made_in_fresh_ar
     for lo, hi in reused.blocks():
         fresh.geometry_spaces = [None, None]
         a, b = reused.geometry(lo, hi), fresh.geometry(lo, hi)
-        for field in ("phi_mid", "phi_end", "weight_q", "weight_v", "residual"):
+        for field in ("phi_mid", "phi_end", "weight", "residual"):
             assert np.array_equal(getattr(a, field), getattr(b, field)), (lo, field)
     # and a grid from before the beam to beyond it, written over NaN: 0 off the beam at both ends
     dirty = np.full((400, modes.count), np.nan)
