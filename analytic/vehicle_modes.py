@@ -692,14 +692,15 @@ def _residual(case, modes, x, phi):
     return out
 
 
-def snapshots(modes: modal.ModeSet, case: Case, v: float, x, times, result: March, counts=None):
+def snapshots(modes: modal.ModeSet, case: Case, v: float, x, times, result: March, counts=None, phi=None):
     """w(x, t) at the snapshot times, the series cut at each of ``counts`` modes (default: all):
     sum_j phi_j(x) q_j plus every contact force's quasi-static remainder F (G(x, x_c) - sum_j
-    phi_j(x) phi_j(x_c) / omega_j^2)."""
+    phi_j(x) phi_j(x_c) / omega_j^2); ``phi`` the shapes at x if already made (both Richardson
+    levels share them)."""
     x = np.asarray(x, float)
     times = np.asarray(times, float)
     counts = counts or [modes.count]
-    phi = modes.shapes(x)
+    phi = modes.shapes(x) if phi is None else phi
     axles = Axles(np.asarray(case.load.vehicle.offsets, float), windows_of(case, v), [])
     positions = axles.positions(case, v, times)
     on_beam = axles.on_beam(times)
@@ -758,7 +759,8 @@ def run(modes: modal.ModeSet, case: Case, v: float, x, times, steps: int, sample
     a loss or a landing): the fine march stands, its estimate the whole difference."""
     counts = [modes.count, max(1, modes.count // 2), max(1, modes.count // 4)]
     fine, coarse = marches(modes, case, v, steps, times) if richardson else (march(modes, case, v, steps, times), None)
-    w_levels = snapshots(modes, case, v, x, times, fine, counts)
+    phi = modes.shapes(np.asarray(x, float))
+    w_levels = snapshots(modes, case, v, x, times, fine, counts, phi)
     w = w_levels[0]
     path = trace(case, v, fine, sample)
     truncation, _ = modal.truncation_estimate(*w_levels)
@@ -767,7 +769,7 @@ def run(modes: modal.ModeSet, case: Case, v: float, x, times, steps: int, sample
                 "held_share": held_share(case.load.vehicle)}
     if not richardson:
         return w, path, truncation, numerics
-    w_coarse = snapshots(modes, case, v, x, times, coarse)[0]
+    w_coarse = snapshots(modes, case, v, x, times, coarse, phi=phi)[0]
     path_coarse = trace(case, v, coarse, sample)
     gain = 1.0 / (2.0**order - 1.0)
     peak = np.abs(w).max() if w.size else 0.0
