@@ -1,7 +1,7 @@
 """Vehicles (issue 16): case study 2 with its oscillator at 300 km/h, the whole passage.
 
 Prints each method's run time at its defaults (modes and steps, or mesh and step, included),
-its steps, and the contact force's extremes more than 20 m from the ends; then the difference
+its user and system time, its steps, and the contact force's extremes more than 20 m from the ends; then the difference
 between the two methods' contact forces there, as a fraction of its range. Targets: each method
 under 5 s on this machine. ``python benchmarks/vehicles.py [METHOD...]`` (default both).
 
@@ -17,6 +17,7 @@ half its step (2032 modes, dt = 8.4e-6 s; 62 s) it was 2.9e-4 of the force's ran
 2026-12-15, the fast settings 3.1e-3.
 """
 import sys
+import resource
 import time
 import warnings
 from pathlib import Path
@@ -35,14 +36,15 @@ def main():
     run = cases.Run(v=SPEED, positions=(-40.0, 8.0))  # two snapshots: the trace is the point
     traces = {}
     for name in sys.argv[1:] or ("global-modes", "fem"):
-        t0 = time.perf_counter()
+        t0, used = time.perf_counter(), resource.getrusage(resource.RUSAGE_SELF)
         result = methods.get(name).solve(case, run)
-        elapsed = time.perf_counter() - t0
+        elapsed, cpu = time.perf_counter() - t0, cpu_since(used)
         ends = (case.from_left(0.0), case.from_left(case.length))
         summary = vehicles.summary(result.vehicle, case.load.vehicle.weight, ends)
         sizes = ", ".join(f"{key} {result.numerics[key]}" for key in ("steps", "modes", "dofs", "element_size")
                           if key in result.numerics)
-        print(f"{name}: {elapsed:.1f} s (dt {result.numerics['dt']:.3g} s, {sizes}); {vehicles.describe(summary)}")
+        print(f"{name}: {elapsed:.1f} s ({cpu}; dt {result.numerics['dt']:.3g} s, {sizes}); "
+              f"{vehicles.describe(summary)}")
         traces[name] = result.vehicle
         if name == "global-modes":
             fast_settings(case, run, result, ends)
@@ -53,6 +55,14 @@ def main():
         diff = vehicles.force_difference(ta, tb, ends)
         print(f"{a} vs {b}: contact force within {diff:.2e} of its range (> 20 m from the ends)")
     print("targets: each method under 5 s")
+
+
+def cpu_since(used) -> str:
+    """The process's user and system time since ``used`` (getrusage): system time beyond a second
+    or so is page faults of fresh large arrays (the global modes' geometry made them 6 to 7 s
+    of it before its arrays were reused)."""
+    now = resource.getrusage(resource.RUSAGE_SELF)
+    return f"user {now.ru_utime - used.ru_utime:.1f} s, system {now.ru_stime - used.ru_stime:.1f} s"
 
 
 def fast_settings(case, run, default, ends):

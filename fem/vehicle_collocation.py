@@ -41,6 +41,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse.linalg
 from scipy.linalg import blas
 
 from .assembly import to_banded
@@ -220,10 +221,14 @@ class CollocationMarch:
         return u_new, v_new
 
 
-def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observers, stages: int) -> VehicleHistory:
+def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observers, stages: int,
+          initial=None) -> VehicleHistory:
     """The coupled march over [0, t_end] in steps of about dt (landing on t_end), every axle on
     its contact spring; the observers see the beam's free DOFs after every step, as in
-    :func:`fem.newmark.march`."""
+    :func:`fem.newmark.march`. It starts from the beam at rest and every axle at rest on the
+    profile, or from ``initial``: the beam's free DOFs and their rates, and every axle's state
+    (A, 2 m: its coordinates, then their rates; benchmarks/collocation_order.py starts a
+    standing vehicle in static equilibrium)."""
     steps = max(1, int(np.ceil(t_end / dt - 1e-9)))
     grid = (t_end / steps) * np.arange(steps + 1)
     run = CollocationMarch(sysm, element, mesh, case, v, grid, stages, t_end)
@@ -231,9 +236,12 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
     u, vel = np.zeros(sysm.K.shape[0]), np.zeros(sysm.K.shape[0])
     state = np.zeros((A, 2 * m))
     state[:, :m] = paths.ridge_end[0][:, None]  # every axle at rest on the profile at the entry
+    if initial is not None:
+        u, vel, state = (np.array(part, float) for part in initial)
     states = np.zeros((steps + 1, A, 2 * m))
     states[0] = state
     at_contacts = np.zeros((steps + 1, 2, A, 4))  # the beam at each contact's end DOFs: (u, u')
+    at_contacts[0, 0], at_contacts[0, 1] = u[paths.dofs_end[0]], vel[paths.dofs_end[0]]
     for obs in observers:
         if hasattr(obs, "start"):
             obs.start(u, vel)
@@ -250,6 +258,27 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
         at_contacts[k + 1, 0], at_contacts[k + 1, 1] = u[paths.dofs_end[k + 1]], vel[paths.dofs_end[k + 1]]
     ends = _ends(paths, at_contacts, states, run.Mv, run.Cv, run.Kv, run.W, run.k_c, run.velocity_x, run.unilateral)
     return VehicleHistory(grid, paths.x_end, *ends[:4], steps, rates=ends[4:])
+
+
+def standing_equilibrium(sysm, mesh, case):
+    """``initial`` for :func:`march` with a single vehicle standing still (v = 0) in static
+    equilibrium: the beam's free DOFs deflected under the weight at the contact (K u = N W), their
+    rates 0, and the vehicle at rest on the deflected rail (every coordinate at N^T u plus the
+    profile, so that the spring carries the weight alone and the suspension nothing more)."""
+    if len(case.load.vehicle.offsets) != 1:
+        raise ValueError("standing_equilibrium: one vehicle, not a train")
+    to_free = -np.ones(mesh.n_dofs, int)
+    to_free[sysm.free] = np.arange(sysm.free.size)
+    _, _, dofs, shapes, ridge = contact_path(case, mesh, sysm.element, to_free, 0.0, np.zeros(1))
+    dofs, N = dofs[0], shapes[0][0]  # a constrained DOF reads index 0 with N = 0
+    force = np.zeros(sysm.free.size)
+    np.add.at(force, dofs, case.load.vehicle.weight * N)
+    u = scipy.sparse.linalg.spsolve(sysm.K.tocsc(), force)
+    rail = float(N @ u[dofs]) + float(ridge[0][0])
+    m = len(case.load.vehicle.dofs)
+    state = np.zeros((1, 2 * m))
+    state[0, :m] = rail
+    return u, np.zeros_like(u), state
 
 
 def _real_where_real(rule: GaussLegendre, values) -> list:

@@ -342,6 +342,28 @@ def test_the_gauss_legendre_march_keeps_a_standing_vehicles_energy_to_rounding(s
     assert beam.max() > 0 and np.abs(energy).max() < 1e-9 * beam.max()
 
 
+
+def test_a_standing_vehicle_started_in_static_equilibrium_stays_there_on_the_static_deflection():
+    """fem.vehicle_collocation.standing_equilibrium: the beam deflected under the weight (K u = N W)
+    with the vehicle at rest on it is a fixed point of the Gauss-Legendre march, so the contact
+    force stays the weight to rounding over 0.05 s, while released on the undeflected rail it
+    swings by tens of percent; and the rail's static deflection there is the analytic Green's
+    function's W G(x, x) within 1e-6 (3.9e-8 on the default mesh of 0.070 m)."""
+    from analytic import statics
+    from fem import solve as fem_solve, vehicle_collocation
+    case = standing_wheel(OSCILLATOR | {"duration": 0.05})
+    setup = fem_solve.setup(case, 0.0, {"estimate": False})
+    sysm, W = setup.system, case.load.vehicle.weight
+    initial = vehicle_collocation.standing_equilibrium(sysm, setup.mesh, case)
+
+    def force(start):
+        return vehicle_collocation.march(sysm, sysm.element, setup.mesh, case, 0.0, setup.dt, 0.05, [], 3,
+                                         start).force[:, 0]
+    assert np.abs(force(initial) - W).max() < 1e-9 * W
+    assert np.abs(force(None) - W).max() > 0.1 * W
+    x, wheel = case.load_start, len(case.load.vehicle.dofs) - 1  # the state: coordinates, then rates
+    assert initial[2][0, wheel] == pytest.approx(W * statics.green(case, [x], [x])[0, 0], rel=1e-6)
+
 def smooth_dip(depth=0.002, length=3.0, points=301):
     """A table irregularity r = depth sin^4(pi (x + length / 2) / length): its r'' vanishes at both
     ends, so a rigid wheel's force has no jump (a cosine dip's r'' jumps by 2 pi^2 depth / length^2
