@@ -34,6 +34,23 @@ class System:
     space: object = None  # the spline space (splines only)
     element: object = None  # the beam theory's element (fem.beam_element); None: splines
 
+    @property
+    def to_free(self) -> np.ndarray:
+        """Each of the mesh's DOFs' index among the free DOFs, -1 where constrained."""
+        return free_index(self.mesh.n_dofs, self.free)
+
+
+def free_index(n_dofs: int, free: np.ndarray) -> np.ndarray:
+    """Each of n_dofs DOFs' index among the ``free`` ones (their global indices), -1 where
+    constrained: a global DOF d is free DOF free_index(n, free)[d].
+
+    >>> free_index(5, np.array([1, 2, 4])).tolist()
+    [-1, 0, 1, -1, 2]
+    """
+    out = np.full(n_dofs, -1)
+    out[free] = np.arange(free.size)
+    return out
+
 
 def _assemble(mesh: Mesh, blocks: np.ndarray, n_dofs: int) -> sp.csr_matrix:
     dofs = 2 * np.arange(mesh.n_elements)[:, None] + np.arange(4)[None, :]

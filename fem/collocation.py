@@ -44,7 +44,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.linalg import cholesky_banded, lapack
 
-from cases.resolution import pade_phase_error
+from cases.resolution import pade_phase_error  # noqa: F401 (the docstring example uses it)
 
 from .assembly import to_banded
 

@@ -11,6 +11,7 @@ import numpy as np
 from cases import Case, CaseError
 
 from . import beam_element
+from .assembly import free_index
 from .mesh import Mesh
 
 LOAD_KINDS = ("consistent", "nodal")
@@ -25,8 +26,7 @@ class MovingLoad:
         self.P, self.start, self.d = case.load.P, case.load_start, case.load.direction
         self.t_exit = abs((case.length if self.d > 0 else 0.0) - self.start) / v
         self.n_free = free.size
-        self.to_free = np.full(mesh.n_dofs, -1)
-        self.to_free[free] = np.arange(free.size)
+        self.to_free = free_index(mesh.n_dofs, free)
 
     def position(self, t):
         return self.start + self.d * self.v * np.asarray(t, float)

@@ -161,8 +161,7 @@ class VehicleMarch:
         # matrix-vector product (scipy.sparse's dispatch costs more than the product here)
         self.M_band = np.asfortranarray(to_banded(self.M, BAND))
         self.C_band = np.asfortranarray(to_banded(self.C, BAND)) if self.C is not None else None
-        self.to_free = np.full(mesh.n_dofs, -1)
-        self.to_free[sysm.free] = np.arange(sysm.free.size)
+        self.to_free = sysm.to_free
         # one cache of K_eff^-1's columns per axle: each crosses its own elements
         self.columns = [ContactColumns(self.chol, self.to_free, self.n) for _ in case.load.vehicle.offsets]
         self.velocity_x = case.load.direction * v  # V = dx_c / dt

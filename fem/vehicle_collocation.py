@@ -126,8 +126,7 @@ class CollocationMarch:
         self.rule = rule = GaussLegendre.of(stages)
         self.matrices = StageMatrices(rule, sysm.M, sysm.C, sysm.K, dt, BAND)
         mu = self.matrices.mu
-        to_free = np.full(mesh.n_dofs, -1)
-        to_free[sysm.free] = np.arange(sysm.free.size)
+        to_free = sysm.to_free
         self.velocity_x = case.load.direction * v
         self.paths = StagePaths(case, mesh, element, to_free, self.velocity_x, v, grid, rule, t_end)
         self.Mv, self.Cv, self.Kv = vehicle.matrices()
@@ -267,9 +266,7 @@ def standing_equilibrium(sysm, mesh, case):
     profile, so that the spring carries the weight alone and the suspension nothing more)."""
     if len(case.load.vehicle.offsets) != 1:
         raise ValueError("standing_equilibrium: one vehicle, not a train")
-    to_free = -np.ones(mesh.n_dofs, int)
-    to_free[sysm.free] = np.arange(sysm.free.size)
-    _, _, dofs, shapes, ridge = contact_path(case, mesh, sysm.element, to_free, 0.0, np.zeros(1))
+    _, _, dofs, shapes, ridge = contact_path(case, mesh, sysm.element, sysm.to_free, 0.0, np.zeros(1))
     dofs, N = dofs[0], shapes[0][0]  # a constrained DOF reads index 0 with N = 0
     force = np.zeros(sysm.free.size)
     np.add.at(force, dofs, case.load.vehicle.weight * N)
