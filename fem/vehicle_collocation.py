@@ -260,10 +260,12 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
 
 
 def standing_equilibrium(sysm, mesh, case):
-    """``initial`` for :func:`march` with a single vehicle standing still (v = 0) in static
-    equilibrium: the beam's free DOFs deflected under the weight at the contact (K u = N W), their
-    rates 0, and the vehicle at rest on the deflected rail (every coordinate at N^T u plus the
-    profile, so that the spring carries the weight alone and the suspension nothing more)."""
+    """``initial`` for :func:`march`: a single vehicle at its start in static equilibrium, the
+    beam's free DOFs deflected under the weight at the contact (K u = N W), their rates 0, and the
+    vehicle at rest on the deflected rail (every coordinate at N^T u plus the profile, so that
+    the spring carries the weight alone and the suspension nothing more). A standing vehicle
+    stays there; a moving one starts from a state whose mismatch with its motion is smooth, not
+    from the undeflected rail."""
     if len(case.load.vehicle.offsets) != 1:
         raise ValueError("standing_equilibrium: one vehicle, not a train")
     _, _, dofs, shapes, ridge = contact_path(case, mesh, sysm.element, sysm.to_free, 0.0, np.zeros(1))
