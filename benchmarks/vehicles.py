@@ -1,8 +1,9 @@
 """Vehicles (issue 16): case study 2 with its oscillator at 300 km/h, the whole passage.
 
 Prints each method's run time at its defaults (modes and steps, or mesh and step, included),
-its user and system time, its steps, and the contact force's extremes more than 20 m from the ends; then the difference
-between the two methods' contact forces there, as a fraction of its range. Targets: each method
+its user and system time, its steps, and the contact force's extremes more than 20 m from the
+ends; then the difference between the two methods' contact forces there, as a fraction of its
+range. Targets: each method
 under 5 s on this machine. ``python benchmarks/vehicles.py [METHOD...]`` (default both).
 
 The FE marches this vehicle (on contact springs) by its Gauss-Legendre collocation
@@ -16,8 +17,8 @@ default run. The default run is the reference there: against a run with twice it
 half its step (2032 modes, dt = 8.4e-6 s; 62 s) it was 2.9e-4 of the force's range off on
 2026-12-15, the fast settings 3.1e-3.
 """
-import sys
 import resource
+import sys
 import time
 import warnings
 from pathlib import Path
@@ -59,7 +60,7 @@ def main():
 
 def cpu_since(used) -> str:
     """The process's user and system time since ``used`` (getrusage): system time beyond a second
-    or so is page faults of fresh large arrays (the global modes' geometry made them 6 to 7 s
+    or so is page faults of fresh large arrays (the global modes' geometry made them 6 to 8 s
     of it before its arrays were reused)."""
     now = resource.getrusage(resource.RUSAGE_SELF)
     return f"user {now.ru_utime - used.ru_utime:.1f} s, system {now.ru_stime - used.ru_stime:.1f} s"

@@ -36,8 +36,9 @@ class System:
 
     @property
     def to_free(self) -> np.ndarray:
-        """Each of the mesh's DOFs' index among the free DOFs, -1 where constrained."""
-        return free_index(self.mesh.n_dofs, self.free)
+        """Each DOF's index among the free DOFs, -1 where constrained: the mesh's Hermite DOFs, or
+        the spline space's coefficients for the spline element."""
+        return free_index(self.mesh.n_dofs if self.space is None else self.space.size, self.free)
 
 
 def free_index(n_dofs: int, free: np.ndarray) -> np.ndarray:

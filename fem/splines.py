@@ -22,7 +22,7 @@ from scipy.interpolate import BSpline
 from cases import Case, free_dofs
 
 from . import mesh as meshing
-from .assembly import System, damping, free_index
+from .assembly import System, damping
 from .mesh import Mesh
 
 
@@ -94,7 +94,7 @@ class SplineLoad:
         self.P, self.start, self.d = case.load.P, case.load_start, case.load.direction
         self.t_exit = abs((case.length if self.d > 0 else 0.0) - self.start) / v
         self.n_free = sysm.free.size
-        self.to_free = free_index(self.space.size, sysm.free)
+        self.to_free = sysm.to_free
 
     def table(self, times):
         times = np.asarray(times, float)
