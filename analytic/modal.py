@@ -16,7 +16,7 @@ import numpy as np
 from cases import Case, CaseError, budget
 from cases.steady import entry_sides
 
-from . import duhamel, statics
+from . import duhamel, propagation, statics
 
 # Elements of the complex temporaries (modes x terms x points or times) evaluated at once:
 # 2e6 / 4e6 complex numbers are 32 / 64 MB, far below memory and large enough to vectorise.
@@ -299,53 +299,26 @@ def truncation_estimate(w_full, w_half, w_quarter) -> tuple[float, np.ndarray]:
     return float(np.abs(error).max() / peak), error
 
 
-def coordinates_on_grid(modes: ModeSet, case: Case, v: float, dt: float, steps: int, project=None,
-                        t_start: float = 0.0):
-    """P q_j(t_k) at t_k = k dt, k = 0..steps, propagated step by step (O(modes) a step).
-
-    The load enters ``case`` at t_start (0: as the case says).
-
-    The same closed forms as :func:`coordinates`: a full step on a segment adds the
-    response to exp(e0 + s t_k + s tau), i.e. exp(e0 + s t_k) times one precomputed step
-    response; steps in which the load enters or leaves a segment are integrated exactly
-    in two parts. With ``project`` (R, N) only project @ q is kept: (R, steps + 1).
-    """
-    N = modes.count
-    C, S = duhamel.damped_pair(modes.a, modes.omega2, dt)
-    qq, qv, vq, vv = C + modes.a * S, S, -modes.omega2 * S, C - modes.a * S
-    passes = []
+def passes(modes: ModeSet, case: Case, v: float, t_start: float = 0.0) -> list[propagation.Pass]:
+    """The load's passes over the segments (:func:`load_path`) as the modal forcing's terms,
+    the load entering at t_start."""
     d = case.load.direction
+    out = []
     for i, t_in, t_out, xi_in in load_path(case, v):
         seg = modes.segments[i]
-        s = seg.rho * (d * v)
-        e0 = seg.rho * (xi_in - seg.anchor)
-        Qq, Qv = duhamel.forced(s, 0.0, modes.a[:, None], modes.omega2[:, None], dt)
-        passes.append((seg, s, e0, t_in + t_start, t_out + t_start, seg.c * Qq, seg.c * Qv))
-    out = np.zeros((N if project is None else project.shape[0], steps + 1))
-    q, qd = initial_state(modes, case, v)
-    out[:, 0] = q if project is None else project @ q
-    P = case.load.P
-    first = 0  # the load path's passes in time order: skip those that ended (many segments)
-    for k in range(steps):
-        t0, t1 = k * dt, (k + 1) * dt
-        q, qd = qq * q + qv * qd, vq * q + vv * qd
-        while first < len(passes) and passes[first][4] <= t0:
-            first += 1
-        for seg, s, e0, t_in, t_out, cQq, cQv in passes[first:]:
-            if t_in >= t1:
-                break
-            lo, hi = max(t0, t_in), min(t1, t_out)
-            if hi <= lo:
-                continue
-            if lo == t0 and hi == t1:
-                e = np.exp(e0 + s * (t0 - t_in))
-                q = q + P * np.einsum("nm,nm->n", e, cQq).real
-                qd = qd + P * np.einsum("nm,nm->n", e, cQv).real
-            else:
-                fq, fv = duhamel.forced(s, e0 + s * (lo - t_in), modes.a[:, None], modes.omega2[:, None], hi - lo)
-                fq = P * np.einsum("nm,nm->n", seg.c, fq).real
-                fv = P * np.einsum("nm,nm->n", seg.c, fv).real
-                fq, fv = duhamel.free(fq, fv, modes.a, modes.omega2, t1 - hi)
-                q, qd = q + fq, qd + fv
-        out[:, k + 1] = q if project is None else project @ q
+        out.append(propagation.Pass(seg.c, seg.rho * (d * v), seg.rho * (xi_in - seg.anchor),
+                                    t_in + t_start, t_out + t_start))
     return out
+
+
+def coordinates_on_grid(modes: ModeSet, case: Case, v: float, dt: float, steps: int, project=None,
+                        t_start: float = 0.0):
+    """P q_j(t_k) at t_k = k dt, k = 0..steps: the closed forms of :func:`coordinates` by the
+    exact moving-force pass over blocks of steps (:func:`analytic.propagation.on_grid`).
+
+    The load enters ``case`` at t_start (0: as the case says); the initial state (at rest, or
+    the steady entry's, :func:`initial_state`) belongs to t = 0. With ``project`` (R, N) only
+    project @ q is kept: (R, steps + 1).
+    """
+    return propagation.on_grid(modes, case.load.P, passes(modes, case, v, t_start), dt, steps,
+                               initial_state(modes, case, v), project)
