@@ -56,6 +56,14 @@ class Modes:
     translational: np.ndarray | None = None  # share of each unit modal mass in mu w^2 (None: all of it)
     branch: np.ndarray | None = None  # "bending" or "shear" per mode (Timoshenko; None: all bending)
 
+    def truncated(self, n: int) -> "Modes":
+        """The first n of these modes: the same numbers as finding n (each mode is its own root
+        of the Wittrick-Williams count, and its shape and damping are its own)."""
+        def cut(values):
+            return None if values is None else values[:n]
+        return replace(self, omega=self.omega[:n], modes=None if self.modes is None else self.modes.truncated(n),
+                       excess=cut(self.excess), translational=cut(self.translational), branch=cut(self.branch))
+
 
 class _Beam:
     def __init__(self, case: Case):
@@ -366,6 +374,18 @@ def damped_modes(case: Case, modes: int) -> Modes:
     return replace(found, modes=replace(found.modes, a=a))
 
 
+def kept_modes(prepared, case: Case, modes: int) -> Modes:
+    """damped_modes(case, modes), kept in the preparation (:class:`cases.method.Prepared`):
+    found once for the most modes asked so far, fewer being its truncation. Keyed by what the
+    modes depend on, so a train's unit case and a staircase's steps find their own once."""
+    key = ("damped modes", case.beam, case.foundation, case.supports, case.damping)
+    have = prepared.stored(key)
+    if have is None or have.omega.size < modes:
+        have = damped_modes(case, modes)
+        prepared.replace_kept(key, have)
+    return have if have.omega.size == modes else have.truncated(modes)
+
+
 class GlobalModes(Method):
     name = METHOD
     summary = ("Section 3.1: exact global modes of the multi-segment beam (Wittrick-Williams, double "
@@ -406,15 +426,15 @@ class GlobalModes(Method):
                     "inertia enters their orthogonality, the dashpots act on w only); use fem, or a log decrement")
         return None
 
-    def _solve(self, case, run, options, times):
+    def _solve(self, case, run, options, times, prepared):
         if case.load.vehicle is not None:
-            return self._solve_vehicle(case, run, options, times)
+            return self._solve_vehicle(case, run, options, times, prepared)
         count = options["modes"] or default_modes(case, run.v)
         x = np.linspace(0.0, case.length, options["points"])
         static = options["static_correction"]
 
         def solve(stepped):
-            found = damped_modes(stepped, count)
+            found = kept_modes(prepared, stepped, count)
             w, change, error = modal.field(found.modes, stepped, run.v, x, times, static=static, estimate=True)
             return w, error, found.n_below_kmax
 
@@ -425,7 +445,7 @@ class GlobalModes(Method):
                                   "n_below_kmax": below, **numerics},
                         warnings=resolution.modes(case, run.v, count, case.length, METHOD) + warnings)
 
-    def _solve_vehicle(self, case, run, options, times):
+    def _solve_vehicle(self, case, run, options, times, prepared):
         default = vehicle_modes.default_count(case, default_modes(case, run.v))
         count = options["modes"] or default
         fewer = (f"{METHOD}: {count} modes under a vehicle, fewer than its default {default} "
@@ -436,7 +456,7 @@ class GlobalModes(Method):
         steps = vehicle_modes.default_steps(case, run.v) if options["dt"] is None else \
             2 * int(np.ceil(t_end / options["dt"] / 2.0))
         vehicle_modes.size(case, steps)
-        found = damped_modes(case, count)
+        found = kept_modes(prepared, case, count)
         w, trace, estimate, numerics = vehicle_modes.run(found.modes, case, run.v, x, times, steps,
                                                          options["sample"], options["richardson"])
         return Solution(x=x, w=w, convergence=estimate, vehicle=trace,
@@ -448,7 +468,7 @@ class GlobalModes(Method):
                                                          numerics["force_change_exclude"], METHOD)
                          if "force_change" in numerics else ()))
 
-    def _envelope(self, case, v, options, t_first, t_last):
+    def _envelope(self, case, v, options, t_first, t_last, prepared):
         count = options["modes"] or default_modes(case, v)
         step, samples = envelope.sampling(case, v, t_first, t_last, options["period_samples"])
         envelope.size(samples, count, step, options["period_samples"])  # before any mode is found
@@ -457,7 +477,7 @@ class GlobalModes(Method):
         step = []
 
         def solve(stepped):
-            ms = damped_modes(stepped, count).modes
+            ms = kept_modes(prepared, stepped, count).modes
             down, up, t_down, t_up, travel = envelope.envelope(ms, stepped, v, x, t_first, t_last, static,
                                                                per_period=options["period_samples"])
             step.append(travel)

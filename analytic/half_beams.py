@@ -119,7 +119,7 @@ class HalfBeams(Method):
                     "static solution (Section 3.2 needs a foundation under both halves); use global-modes or fem")
         return None
 
-    def _solve(self, case, run, options, times):
+    def _solve(self, case, run, options, times, prepared):
         count = options["modes"] or default_modes(case, run.v)
         dt = options["dt"] or default_time_step(case, run.v, count)
         forces, static, extrapolate = options["forces"], options["static_correction"], options["extrapolate"]

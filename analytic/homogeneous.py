@@ -149,7 +149,7 @@ class Homogeneous(Method):
                     "same wavenumber (not modal); use the FE, or a log decrement")
         return None
 
-    def _solve(self, case, run, options, times):
+    def _solve(self, case, run, options, times, prepared):
         count = options["modes"] or default_modes(case, run.v)
         ms = modes(case, count)
         x = np.linspace(0.0, case.length, options["points"])

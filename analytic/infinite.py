@@ -225,7 +225,7 @@ class InfiniteBeam(Method):
                             f"v = {v:g} m/s ({why}); add damping c")
         return None
 
-    def _solve(self, case, run, options, times):
+    def _solve(self, case, run, options, times, prepared):
         k1, k2 = case.foundation[0].k, case.foundation[1].k
         dirn = case.load.direction
         x = np.linspace(case.from_left(0.0), case.from_left(case.length), options["points"])

@@ -146,7 +146,7 @@ class SteadyState(Method):
                 return why
         return None
 
-    def _solve(self, case, run, options, times):
+    def _solve(self, case, run, options, times, prepared):
         x = np.linspace(0.0, case.length, options["points"])
         d = case.load.direction
         # v = 0 (static): every time is 0, so the load stands at the run's positions

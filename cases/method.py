@@ -23,13 +23,17 @@ To implement a method:
    before computing; :meth:`Method.solve` raises :class:`NotApplicable` with the reason.
 4. Declare ``options``: a tuple of :class:`Option` (name, kind, default, range, one-line
    doc). A default of None means "computed from the case" and the doc says how.
-5. Implement :meth:`Method._solve` ``(case, run, options, times) -> Solution``. ``options``
+5. Implement :meth:`Method._solve` ``(case, run, options, times, prepared) -> Solution``. ``options``
    arrive validated and complete; ``times`` are the instants (s from the load's entry) at
    which w is wanted, any number of them, in any order, negative ones only for an
    ``unbounded`` method. Return a :class:`Solution`: x from the left end, the
    snapshots, the numerics actually used, the method's own error estimate (a fraction of
    the peak that bounds the true error) and any resolution warnings (:mod:`cases.resolution`
-   has the shared checks).
+   has the shared checks). ``prepared`` is the :class:`Prepared` the call belongs to: keep in
+   it, by :meth:`Prepared.kept`, whatever is costly and independent of the speed (modes, an
+   FE system), so that every speed of one preparation shares it. Keep nothing that depends
+   on the load or the speed, and give the stored value no other effect: a prepared run must
+   equal the one-call :meth:`Method.solve` exactly (the contract test checks it).
 
 6. Trains. By default the base class superposes a train exactly from one unit-force
    solve: axle j's response is the leading axle's delayed by offset_j / v, so ``_solve``
@@ -48,9 +52,13 @@ To implement a method:
    with one row per axle), each over its own time on the beam.
 
 8. Envelopes (optional): declare ``envelopes = True`` and implement
-   :meth:`Method._envelope` ``(case, v, options, t_first, t_last) -> EnvelopeSolution``,
+   :meth:`Method._envelope` ``(case, v, options, t_first, t_last, prepared) -> EnvelopeSolution``,
    the largest downward and upward w at every point over the times [t_first, t_last]
    (s from the leading axle's entry), carrying the case's axles itself.
+
+A study that runs one case at many speeds asks for :meth:`Method.prepare` once and calls
+:meth:`Prepared.run` and :meth:`Prepared.envelope` per speed (the registry keeps the prepared
+solvers, ``compare.methods.prepare``).
 
 The base class does the rest: the timer, the option validation, the applicability,
 velocity and position checks, the time grid, trains, warnings and the :class:`RunResult`.
@@ -58,7 +66,7 @@ velocity and position checks, the time grid, trains, warnings and the :class:`Ru
 >>> class Echo(Method):
 ...     name = "echo"
 ...     options = (Option("points", "int", 3, "output points", minimum=2),)
-...     def _solve(self, case, run, options, times):
+...     def _solve(self, case, run, options, times, prepared):
 ...         import numpy as np
 ...         x = np.linspace(0.0, case.length, options["points"])
 ...         return Solution(x=x, w=np.zeros((len(times), x.size)), numerics=dict(options))
@@ -299,10 +307,18 @@ class Method:
         return None
 
     # -- the common prologue ---------------------------------------------------------
-    def solve(self, case: Case, run: Run, options: dict | None = None) -> RunResult:
-        """Snapshots of w(x) when the load stands at each of the run's positions."""
+    def prepare(self, case: Case, options: dict | None = None, store: dict | None = None) -> "Prepared":
+        """This method made ready for ``case`` (options validated): its speed-independent work
+        is done once and shared by every :meth:`Prepared.run` and :meth:`Prepared.envelope`
+        (and by every preparation given the same ``store``: see :class:`Prepared`)."""
+        return Prepared(self, case, self.check_options(options), store)
+
+    def solve(self, case: Case, run: Run, options: dict | None = None, prepared: "Prepared | None" = None) -> RunResult:
+        """Snapshots of w(x) when the load stands at each of the run's positions (within
+        ``prepared``, if given: it must be this method's preparation of this case)."""
         t0 = time.perf_counter()
         opts = self.check_options(options)
+        prepared = _own(self, case, opts, prepared)
         v = run.v
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise CaseError(f"v: must be finite, got {v!r}")
@@ -330,9 +346,9 @@ class Method:
             check_steady_entry(case, v)  # at this run's speed
             entry_warnings = resolution.entry(case, v, self.name) if self.judged else ()
         if case.load.is_train and not self.carries_axles:
-            sol = superpose(self, case, run, opts, times)
+            sol = superpose(self, case, run, opts, times, prepared)
         else:
-            sol = self._solve(case, run, opts, times)
+            sol = self._solve(case, run, opts, times, prepared)
         sol = replace(sol, warnings=tuple(sol.warnings) + entry_warnings)
         for text in sol.warnings:
             warnings.warn(text, ResolutionWarning, stacklevel=2)
@@ -348,10 +364,11 @@ class Method:
                          convergence=sol.convergence, warnings=tuple(sol.warnings), extra=dict(sol.extra),
                          vehicle=trace)
 
-    def _solve(self, case: Case, run: Run, options: dict, times: np.ndarray) -> Solution:
+    def _solve(self, case: Case, run: Run, options: dict, times: np.ndarray, prepared: "Prepared") -> Solution:
         raise NotImplementedError
 
-    def envelope(self, case: Case, v: float, options: dict | None = None, window=None) -> EnvelopeResult:
+    def envelope(self, case: Case, v: float, options: dict | None = None, window=None,
+                 prepared: "Prepared | None" = None) -> EnvelopeResult:
         """The passage envelope at speed v: from the leading axle's entry until the last axle
         leaves the beam, or over ``window`` = (first, last) leading-axle positions (m from the
         first change; the last may lie beyond the beam, where trailing axles still are)."""
@@ -360,6 +377,7 @@ class Method:
             raise NotApplicable(f"{self.name}: computes no passage envelopes (methods that do: the ones "
                                 "declaring envelopes)")
         opts = self.check_options(options)
+        prepared = _own(self, case, opts, prepared)
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
             raise CaseError(f"v: an envelope needs a positive finite speed, got {v!r}")
         reason = self.applicable(case, v, opts)
@@ -370,7 +388,7 @@ class Method:
                                 "envelopes are of constant forces)")
         first, last = passage(case, window)
         t_first, t_last = (case.time_along(p, v) for p in (first, last))
-        sol = self._envelope(case, v, opts, t_first, t_last)
+        sol = self._envelope(case, v, opts, t_first, t_last, prepared)
         for text in sol.warnings:
             warnings.warn(text, ResolutionWarning, stacklevel=2)
         start, d = case.from_left(case.load_start), case.load.direction
@@ -381,7 +399,8 @@ class Method:
                               runtime_s=time.perf_counter() - t0, numerics=dict(sol.numerics),
                               warnings=tuple(sol.warnings))
 
-    def _envelope(self, case: Case, v: float, options: dict, t_first: float, t_last: float) -> EnvelopeSolution:
+    def _envelope(self, case: Case, v: float, options: dict, t_first: float, t_last: float,
+                  prepared: "Prepared") -> EnvelopeSolution:
         raise NotImplementedError
 
     # -- listings --------------------------------------------------------------------
@@ -396,6 +415,67 @@ class Method:
                 "theories": sorted(self.theories), "vehicles": self.vehicles,
                 "options": [{"name": o.name, "kind": o.kind, "default": o.default, "accepts": o.describe(),
                              "doc": o.doc} for o in self.options]}
+
+
+class Prepared:
+    """One method made ready for one case and its options (:meth:`Method.prepare`).
+
+    It holds what is costly and independent of the speed, built on first use and kept for
+    every later speed: the global modes (found once for the most asked, a truncated set being
+    the same numbers), an FE system. :meth:`run` and :meth:`envelope` equal the one-call
+    :meth:`Method.solve` and :meth:`Method.envelope` exactly. What is kept is keyed by all it
+    depends on (the modes by the beam, foundation, supports and damping; an FE system by its
+    mesh and matrices too), never by the options, so preparations of one method and case
+    under other options may share one ``store`` (the registry's do).
+
+    >>> from cases import load
+    >>> from analytic.global_modes import GlobalModes
+    >>> ready = GlobalModes().prepare(load("case_study_2"), {"points": 11})
+    >>> [ready.run(v, [0.0]).w.shape for v in (100.0, 150.0)]
+    [(1, 11), (1, 11)]
+    """
+
+    def __init__(self, method: Method, case: Case, options: dict, store: dict | None = None):
+        self.method, self.case, self.options = method, case, options
+        self._store: dict = {} if store is None else store
+
+    def kept(self, key, build):
+        """The value kept under ``key``, built by ``build()`` the first time it is asked for."""
+        if key not in self._store:
+            self._store[key] = build()
+        return self._store[key]
+
+    def replace_kept(self, key, value) -> None:
+        """Keep ``value`` under ``key`` in place of what was there (a larger set of modes)."""
+        self._store[key] = value
+
+    def stored(self, key):
+        """The value kept under ``key``, or None."""
+        return self._store.get(key)
+
+    def run(self, v: float | None = None, positions=None) -> RunResult:
+        """Snapshots at the leading axle's ``positions`` (m from the first change) at speed v
+        (default: the case's load speed and first run's positions, as :meth:`Method.solve`)."""
+        load = self.case.require_load("a run")
+        chosen = Run(v=load.v if v is None else v,
+                     positions=tuple(positions) if positions is not None else
+                     (self.case.runs[0].positions if self.case.runs else (0.0,)))
+        return self.method.solve(self.case, chosen, self.options, prepared=self)
+
+    def envelope(self, v: float | None = None, window=None) -> EnvelopeResult:
+        """The passage envelope at speed v (default: the case's), as :meth:`Method.envelope`."""
+        speed = self.case.require_load("an envelope").v if v is None else v
+        return self.method.envelope(self.case, speed, self.options, window, prepared=self)
+
+
+def _own(method: Method, case: Case, options: dict, prepared: Prepared | None) -> Prepared:
+    """``prepared`` if it is this method's preparation of this case with these options, a
+    fresh one if None; anything else is a bug of the caller."""
+    if prepared is None:
+        return Prepared(method, case, options)
+    if prepared.method is not method or prepared.case != case or prepared.options != options:
+        raise ValueError(f"{method.name}: a preparation serves its own method, case and options only")
+    return prepared
 
 
 def passage(case: Case, window=None) -> tuple[float, float]:
@@ -439,7 +519,7 @@ def delayed_times(case: Case, times, v: float, unbounded: bool = False):
     return shifted, (np.ones(shifted.shape, bool) if unbounded else shifted >= 0.0)
 
 
-def superpose(method: Method, case: Case, run: Run, options: dict, times) -> Solution:
+def superpose(method: Method, case: Case, run: Run, options: dict, times, prepared: Prepared) -> Solution:
     """A train's snapshots from one unit-force solve, by superposition of delayed responses.
 
     w(x, t) = sum_j P_j w_1(x, t - offset_j / v), w_1 the response to a unit force entering
@@ -469,7 +549,7 @@ def superpose(method: Method, case: Case, run: Run, options: dict, times) -> Sol
     unit = unit_case(case)
     first, w, error, unit_peak, convergence, warned = None, None, None, 0.0, None, []
     for lo in range(0, max(1, unique.size), block):
-        part = method._solve(unit, run, options, unique[lo:lo + block])
+        part = method._solve(unit, run, options, unique[lo:lo + block], prepared)
         rows = np.asarray(part.w, float)
         if first is None:
             first = part

@@ -12,8 +12,10 @@ file's ``[numerics.<method>]`` table, overridden by the caller.
 from __future__ import annotations
 
 import difflib
+from collections import OrderedDict
 
 from cases import Case, CaseError, Method, NotApplicable, Run, RunResult
+from cases.method import Prepared
 
 from analytic.global_modes import GlobalModes
 from analytic.half_beams import HalfBeams
@@ -25,6 +27,13 @@ from fem.solve import FiniteElements
 # The order is the reports' order: the first judged method present is the reference.
 METHODS = (GlobalModes, HalfBeams, FiniteElements, Homogeneous, SteadyState, InfiniteBeam)
 REGISTRY: dict[str, Method] = {cls.name: cls() for cls in METHODS}
+
+
+# Prepared solvers kept per process (the least recently used dropped first): a study's cases at
+# once, each method's modes and FE systems, stay within a few hundred MB.
+PREPARED_KEPT = 16
+_PREPARED: OrderedDict = OrderedDict()
+_STORES: OrderedDict = OrderedDict()  # per (method, case): what its preparations under any options share
 
 
 def names() -> list[str]:
@@ -69,22 +78,40 @@ def options_for(case: Case, method: str, overrides: dict | None = None) -> dict:
     return out
 
 
-def run(case: Case, method: str, run_: Run, overrides: dict | None = None) -> RunResult:
-    """One run of one registered method."""
+def prepare(case: Case, method: str, overrides: dict | None = None) -> Prepared:
+    """The registered method made ready for the case (``Method.prepare``), kept per process
+    by the case's content and the options: every speed of every study shares its modes and
+    FE systems."""
     m = get(method)
     check_numerics(case)
-    return m.solve(case, run_, options_for(case, method, overrides))
+    options = m.check_options(options_for(case, method, overrides))
+    store = _kept(_STORES, (method, case), dict)
+    return _kept(_PREPARED, (method, case, tuple(sorted(options.items()))), lambda: m.prepare(case, options, store))
+
+
+def _kept(kept: OrderedDict, key, build):
+    """kept[key], built if missing, as the most recently used; the oldest dropped past
+    PREPARED_KEPT."""
+    value = kept.pop(key, None)
+    kept[key] = build() if value is None else value
+    while len(kept) > PREPARED_KEPT:
+        kept.popitem(last=False)
+    return kept[key]
+
+
+def run(case: Case, method: str, run_: Run, overrides: dict | None = None) -> RunResult:
+    """One run of one registered method, within its kept preparation (:func:`prepare`)."""
+    return prepare(case, method, overrides).run(run_.v, run_.positions)
 
 
 def envelope(case: Case, method: str, v: float | None = None, overrides: dict | None = None, window=None):
-    """The passage envelope of one registered method (``Method.envelope``)."""
+    """The passage envelope of one registered method (``Method.envelope``), within its kept
+    preparation."""
     m = get(method)
     if not m.envelopes:
         able = ", ".join(n for n, other in REGISTRY.items() if other.envelopes)
         raise NotApplicable(f"{method}: computes no passage envelopes (methods that do: {able})")
-    check_numerics(case)
-    speed = case.require_load("an envelope").v if v is None else v
-    return m.envelope(case, speed, options_for(case, method, overrides), window)
+    return prepare(case, method, overrides).envelope(v, window)
 
 
 def solve(case: Case, method: str, v: float | None = None, positions=None, **options) -> RunResult:

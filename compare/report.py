@@ -16,7 +16,6 @@ import numpy as np
 import warnings
 
 import analytic
-from analytic import envelope, global_modes, modal, staircase
 from cases import Case, ResolutionWarning, bundled_names, load, plain
 from cases.method import train_length
 
@@ -27,6 +26,7 @@ from .progress import Progress
 
 # Points along the beam and instants over the passage of the space-time figure.
 SPACE_TIME_POINTS, SPACE_TIME_TIMES = 801, 301
+SPACE_TIME_METHOD = "global-modes"  # the space-time figure's: every snapshot at once, vehicles included
 
 
 def _judged(name: str) -> bool:
@@ -228,20 +228,18 @@ def _pairs(names):
 
 def _space_time(case: Case, folder: Path, figs: list) -> None:
     for run in methods.runs_for(case):
-        method = methods.get(global_modes.METHOD)
-        if method.applicable(case, run.v):
+        if methods.get(SPACE_TIME_METHOD).applicable(case, run.v):
             return
-        # a graded zone on the method's default staircase (a picture: no extrapolation)
-        case_s = staircase.staircase(case, staircase.default_steps(case, run.v)) if case.graded else case
-        ms = global_modes.damped_modes(case_s, global_modes.default_modes(case, run.v)).modes
-        x = np.linspace(0.0, case.length, SPACE_TIME_POINTS)
-        # the whole passage: until the last axle has left
+        # the whole passage, until the last axle has left: the leading axle's positions at t
         exit_time = case.load_exit_time * case.load.v / run.v + train_length(case.load) / run.v
         t = np.linspace(0.0, exit_time, SPACE_TIME_TIMES)
-        w = envelope.train_field(ms, case_s, run.v, x, t) if case.load.is_train else \
-            modal.field(ms, case_s, run.v, x, t)
+        lead = case.from_left(case.load_start + case.load.direction * run.v * t)
+        ready = methods.prepare(case, SPACE_TIME_METHOD, {"points": SPACE_TIME_POINTS})
+        with warnings.catch_warnings():  # the report's runs have said what these settings resolve
+            warnings.simplefilter("ignore", ResolutionWarning)
+            result = ready.run(run.v, lead)
         name = f"space_time_v{run.v:g}.png"
-        figures.space_time(folder / name, case.from_left(x), t, w, run.v,
+        figures.space_time(folder / name, result.x, t, result.w, run.v,
                            case.from_left(np.array(case.interfaces)))
         figs.append((name, f"-w(x, t) over the whole passage at v = {run.v:g} m/s (colours saturate at half "
                            "the peak): the load runs along the diagonal; the waves leaving the stiffness "

@@ -36,9 +36,8 @@ def study(case: Case, folder: Path, figs: list) -> dict:
             under = replace(case, beam=case.beam.with_theory(theory))
             results = {}
             for name in METHODS:
-                method = methods.get(name)
-                if method.applicable(under, run.v) is None:
-                    results[name] = method.solve(under, run, dict(under.numerics.get(name, {})))
+                if methods.get(name).applicable(under, run.v) is None:  # the report's own preparation if it has it
+                    results[name] = methods.run(under, name, run)
             if not results:
                 continue
             ref = results.get("global-modes", next(iter(results.values())))

@@ -221,8 +221,9 @@ class Setup:
         return MovingLoad(case, self.mesh, self.system.free, v, self.options["load"])
 
 
-def setup(case: Case, v: float, options: dict | None = None) -> Setup:
-    """Validated options -> the discretisation and time step of one run at speed v."""
+def setup(case: Case, v: float, options: dict | None = None, prepared=None) -> Setup:
+    """Validated options -> the discretisation and time step of one run at speed v (its system
+    kept in ``prepared``, a :class:`cases.method.Prepared`, if given)."""
     opts = FiniteElements().check_options(options)
     h = opts["element_size"] or default_element_size(case)
     integrator = _integrator(case, opts)
@@ -242,8 +243,18 @@ def setup(case: Case, v: float, options: dict | None = None) -> Setup:
                         f"stability, got beta = {beta:g}, gamma = {gamma:g}")
     stages = (opts["stages"] or COLLOCATION_STAGES) if integrator == COLLOCATION else None
     size(case, v, h, dt, stages)
-    return Setup(opts, h, dt, beta, gamma, system(case, h, opts["element"], opts["mass"], opts["foundation"]),
-                 integrator, stages)
+    return Setup(opts, h, dt, beta, gamma, kept_system(prepared, case, h, opts), integrator, stages)
+
+
+def kept_system(prepared, case: Case, h: float, opts: dict) -> assembly.System:
+    """The system of elements of size h, assembled once per preparation (``prepared`` None:
+    assembled now). The matrices depend on the beam, foundation, supports and damping only,
+    which a preparation fixes."""
+    def build():
+        return system(case, h, opts["element"], opts["mass"], opts["foundation"])
+    if prepared is None:
+        return build()
+    return prepared.kept(("system", h, opts["element"], opts["mass"], opts["foundation"]), build)
 
 
 def _integrator(case: Case, opts: dict) -> str:
@@ -322,7 +333,7 @@ def _on_nodes(s: Setup, x, w, slopes) -> np.ndarray:
     return np.array([CubicHermiteSpline(x, row, d)(s.mesh.x) for row, d in zip(w, slopes)])
 
 
-def _own_estimate(s: Setup, case: Case, v: float, times, w) -> float:
+def _own_estimate(s: Setup, case: Case, v: float, times, w, prepared=None) -> float:
     """The FE's own error estimate as a fraction of the peak: time step plus mesh.
 
     Time: Newmark is second order, so the same run at 2 dt differs from this one by about 3
@@ -339,8 +350,7 @@ def _own_estimate(s: Setup, case: Case, v: float, times, w) -> float:
     levels = []
     for factor in (2, 4):
         h = factor * s.h
-        coarse = replace(s, h=h, system=system(case, h, s.options["element"], s.options["mass"],
-                                               s.options["foundation"]))
+        coarse = replace(s, h=h, system=kept_system(prepared, case, h, s.options))
         wc, sc, _ = _snapshots(coarse, case, v, s.dt, times)
         levels.append(_on_nodes(s, coarse.mesh.x, wc, sc))
     d1, d2 = np.abs(w - levels[0]).max(), np.abs(levels[0] - levels[1]).max()
@@ -377,10 +387,10 @@ class FiniteElements(Method):
                     "slopes; the spline element starts from rest only (use element = hermite)")
         return None
 
-    def _solve(self, case, run, options, times):
-        s = setup(case, run.v, options)
+    def _solve(self, case, run, options, times, prepared):
+        s = setup(case, run.v, options, prepared)
         w, slopes, steps, history = _march(s, case, run.v, s.dt, times)
-        change = _own_estimate(s, case, run.v, times, w) if s.options["estimate"] else None
+        change = _own_estimate(s, case, run.v, times, w, prepared) if s.options["estimate"] else None
         collocation = s.integrator == COLLOCATION
         stages = s.stages if collocation else 1
         warned = resolution.element_size(case, run.v, float(s.mesh.h.max()), METHOD) + \
@@ -399,8 +409,8 @@ class FiniteElements(Method):
                                   "foundation": s.options["foundation"], "load": s.options["load"],
                                   **integration, "element": s.options["element"]})
 
-    def _envelope(self, case, v, options, t_first, t_last):
-        s = setup(case, v, options)
+    def _envelope(self, case, v, options, t_first, t_last, prepared):
+        s = setup(case, v, options, prepared)
         hist = integrate(s.system, s.moving_load(case, v), s.dt, t_last, (), beta=s.beta, gamma=s.gamma,
                          alpha=s.options["alpha"], initial=initial_state(s, case, v), envelope_from=t_first)
         warned = resolution.element_size(case, v, float(s.mesh.h.max()), METHOD) + \

@@ -93,6 +93,54 @@ def test_contract_same_shapes_positions_units_and_agreement_with_global_modes(na
         assert 0 <= r.convergence <= AGREEMENT[name]
 
 
+# Two speeds on one preparation: it must hold nothing that depends on the speed (the default
+# modes of global modes differ between them, so the second is a truncation of the first).
+PREPARED_SPEEDS = (150.0, 110.0)
+
+
+@pytest.mark.parametrize("name", list(AGREEMENT))
+def test_a_prepared_solver_equals_the_one_call_solve_exactly_at_two_speeds_on_one_preparation(name):
+    case = contract_case(name)
+    m = methods.get(name)
+    options = {"element_size": 1.0, "estimate": False} if name == "fem" else {}
+    positions = POSITIONS.get(name, DEFAULT_POSITIONS)
+    ready = m.prepare(case, options)
+    for v in PREPARED_SPEEDS:
+        prepared = ready.run(v, positions)
+        one_call = m.solve(case, cases.Run(v, positions), options)
+        assert np.array_equal(prepared.w, one_call.w) and np.array_equal(prepared.x, one_call.x)
+        assert prepared.convergence == one_call.convergence and prepared.numerics == one_call.numerics
+    if m.envelopes:
+        for v in PREPARED_SPEEDS:
+            ours, theirs = ready.envelope(v), m.envelope(case, v, options)
+            assert np.array_equal(ours.down, theirs.down) and np.array_equal(ours.up, theirs.up)
+            assert np.array_equal(ours.when_down, theirs.when_down)
+
+
+def test_fewer_modes_at_a_slower_speed_are_the_first_modes_of_the_preparation_s_set():
+    # case study 1's default modes grow with the speed: 1401 at 300 m/s, 777 at 150 m/s
+    case = cases.load("case_study_1")
+    gm = methods.get("global-modes")
+    ready = gm.prepare(case, {"points": 201})
+    for v in (300.0, 150.0):
+        prepared, one_call = ready.run(v, [0.0, 5.0]), gm.solve(case, cases.Run(v, (0.0, 5.0)), {"points": 201})
+        assert np.array_equal(prepared.w, one_call.w) and prepared.convergence == one_call.convergence
+    assert prepared.numerics["modes"] < ready.run(300.0, [0.0]).numerics["modes"]
+
+
+def test_the_registry_keeps_one_preparation_per_case_and_options():
+    first = methods.prepare(JUMP, "global-modes", {"points": 51})
+    assert methods.prepare(JUMP, "global-modes", {"points": 51}) is first
+    assert methods.prepare(JUMP, "global-modes", {"points": 52}) is not first
+    assert methods.prepare(EVEN, "global-modes", {"points": 51}) is not first
+
+
+def test_a_preparation_serves_only_its_own_case():
+    ready = methods.get("global-modes").prepare(JUMP, {})
+    with pytest.raises(ValueError, match="its own method, case and options"):
+        methods.get("global-modes").solve(EVEN, cases.Run(150.0, (0.0,)), {}, prepared=ready)
+
+
 def test_a_method_outside_its_declarations_is_not_applicable_before_computing():
     three = make_case([(10.0, 1e6), (10.0, 2e6), (10.0, 3e6)])
     reasons = {name: m.applicable(three, 10.0) for name, m in methods.REGISTRY.items()}
