@@ -83,19 +83,21 @@ def hht_parameters(alpha: float, beta=None, gamma=None) -> tuple[float, float]:
 
 
 def integrate(sysm: System, load, dt: float, t_end: float, snapshot_times=(), beta=None, gamma=None,
-              alpha=0.0, energy: bool = False, initial=None, envelope_from: float = 0.0) -> History:
+              alpha=0.0, energy: bool = False, initial=None, envelope_from: float | None = None) -> History:
     """Integrate over [0, t_end] with step dt under the moving ``load``, from rest or from
     ``initial`` = (u, v) on the free DOFs: snapshots at ``snapshot_times``, the envelope of w
-    from ``envelope_from`` on, and (``energy``) the discrete energy at every step."""
+    from ``envelope_from`` on (None: no envelope; its fields are then None), and
+    (``energy``) the discrete energy at every step."""
     beta, gamma = hht_parameters(alpha, beta, gamma)
     snaps = Snapshots(snapshot_times, sysm.K.shape[0])
-    env = Envelope(sysm, envelope_from)
-    observers = [snaps, env] + ([Energy(sysm)] if energy else [])
+    env = None if envelope_from is None else Envelope(sysm, envelope_from)
+    energies = Energy(sysm) if energy else None
+    observers = [o for o in (snaps, env, energies) if o is not None]
     steps = march(sysm, load, dt, t_end, observers, beta, gamma, alpha, initial)
     if not snaps.complete:
         raise RuntimeError(f"fem: snapshots after t = {steps * dt} s were not reached (a bug)")
-    w_max, w_min, t_max, t_min = env.nodal()
-    return History(snaps.times, snaps.u, w_max, w_min, t_max, t_min, observers[2].values() if energy else None,
+    w_max, w_min, t_max, t_min = (None,) * 4 if env is None else env.nodal()
+    return History(snaps.times, snaps.u, w_max, w_min, t_max, t_min, None if energies is None else energies.values(),
                    steps, beta, gamma)
 
 
