@@ -29,7 +29,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from cases import Case, CaseError, EnvelopeSolution, Method, Option, Solution, budget, resolution
+from cases import Case, CaseError, EnvelopeSolution, Method, NotApplicable, Option, Solution, budget, resolution
 from cases.method import VEHICLE_OPTIONS
 from cases.vehicle import passage_time
 from cases import default_modes as modes_rule
@@ -490,6 +490,11 @@ class GlobalModes(Method):
                                           "axles": len(case.load.axle_set), **numerics},
                                 warnings=resolution.modes(case, v, count, case.length, METHOD) +
                                 resolution.envelope_sampling(options["period_samples"], METHOD) + warnings)
+
+    def _modes(self, prepared, count):
+        if prepared.case.graded:
+            raise NotApplicable(f"{METHOD}: a graded case's modes are its staircase's (analytic.staircase)")
+        return kept_modes(prepared, prepared.case, count)
 
     @staticmethod
     def _graded(case, v, options, solve, envelopes=False):

@@ -403,6 +403,10 @@ class Method:
                   prepared: "Prepared") -> EnvelopeSolution:
         raise NotImplementedError
 
+    def _modes(self, prepared: "Prepared", count: int):
+        """The case's first ``count`` modes, kept in ``prepared`` (a method with modes)."""
+        raise NotApplicable(f"{self.name}: has no modes to give")
+
     # -- listings --------------------------------------------------------------------
     def describe(self) -> dict:
         """The declarations as plain data (``beamjump methods --json``, the README table)."""
@@ -466,6 +470,10 @@ class Prepared:
         """The passage envelope at speed v (default: the case's), as :meth:`Method.envelope`."""
         speed = self.case.require_load("an envelope").v if v is None else v
         return self.method.envelope(self.case, speed, self.options, window, prepared=self)
+
+    def modes(self, count: int):
+        """The method's first ``count`` modes of the case, kept (:meth:`Method._modes`)."""
+        return self.method._modes(self, count)
 
 
 def _own(method: Method, case: Case, options: dict, prepared: Prepared | None) -> Prepared:

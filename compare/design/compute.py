@@ -29,7 +29,6 @@ PERIOD_SAMPLES = 8  # as the train sweep: 1.5e-4 .. 5e-3 of the peak against the
 DX = 0.2  # m between points near the zone
 STEADY_NODES = 17  # stiffnesses of the steady-state table (log-spaced; cubic in log k)
 SUDDEN = "sudden"  # the label of a zone of length 0 (every shape is the same jump)
-_MODES: dict = {}  # per worker process: each grading's staircases, modes and shapes
 
 
 def graded_case(case: Case, length: float, shape: str, steps: int = 0) -> Case:
@@ -93,17 +92,17 @@ def size(case: Case, items, speeds, margin: float) -> None:
             envelope.size(samples, count, step, PERIOD_SAMPLES)
 
 
-def _prepared(case_ref: str, case: Case, v_max: float, margin: float):
-    key = (case_ref, case.extra["transition"], v_max, margin)
-    if key not in _MODES:
-        x = near_zone(case, margin)
-        _MODES[key] = (x, [(s, ms, ms.shapes(x)) for s, ms in staircases(case, v_max)])
-    return _MODES[key]
+def near_zone_modes(case: Case, v_max: float, margin: float):
+    """The points near the zone and, per staircase (:func:`staircases`), the stepped case, its
+    modes and their shapes there: what every speed of one grading shares."""
+    x = near_zone(case, margin)
+    return x, [(s, ms, ms.shapes(x)) for s, ms in staircases(case, v_max)]
 
 
-def envelope_near_zone(case_ref: str, case: Case, v: float, v_max: float, margin: float):
-    """(x, down, up) at v over the whole passage, extrapolated in the staircase's count."""
-    x, stairs = _prepared(case_ref, case, v_max, margin)
+def envelope_near_zone(case: Case, v: float, prepared) -> tuple:
+    """(x, down, up) at v over the whole passage, extrapolated in the staircase's count
+    (``prepared``: :func:`near_zone_modes`)."""
+    x, stairs = prepared
     t0, t1 = (case.time_along(p, v) for p in method.passage(case))
     found = [envelope.envelope(ms, s, v, x, t0, t1, static=False, per_period=PERIOD_SAMPLES, phi=phi)[:2]
              for s, ms, phi in stairs]
@@ -118,10 +117,10 @@ def grading(case_ref: str, item: tuple, speeds: tuple, tables: tuple, margin: fl
     largest downward and upward w near the zone, where, and their amplifications."""
     length, shape, steps = item
     case = graded_case(load(case_ref), length, shape, steps)
-    v_max = max(speeds)
+    prepared = near_zone_modes(case, max(speeds), margin)
     rows = []
     for v, table in zip(speeds, tables):
-        x, down, up = envelope_near_zone(case_ref, case, v, v_max, margin)
+        x, down, up = envelope_near_zone(case, v, prepared)
         k = case.k_at(x)
         row = {"v": float(v)}
         for key, values in (("down", down), ("up", up)):
@@ -130,7 +129,7 @@ def grading(case_ref: str, item: tuple, speeds: tuple, tables: tuple, margin: fl
             row |= {key: float(values[i]), f"{key}_at": float(case.from_left(x[i])),
                     f"amplification_{key}": float(ratio[j]), f"amplification_{key}_at": float(case.from_left(x[j]))}
         rows.append(row)
-    _, stairs = _prepared(case_ref, case, v_max, margin)
+    _, stairs = prepared
     return {"length": float(length), "shape": label(length, shape, steps), "rows": rows,
             "segments": [len(s.foundation) for s, _, _ in stairs], "modes": stairs[0][1].count}
 

@@ -10,9 +10,10 @@ import numpy as np
 from analytic import global_modes, modal, steady_state
 from cases import Case, CaseError, load
 
+from .. import methods
+
 DX, DX_LOAD = 0.1, 0.5  # m: output spacing along the beam, load travel between samples
 KEYS = ("soft_down", "soft_up", "strong_down", "strong_up")
-_MODES: dict = {}  # per worker process: the modes and shapes of each case
 
 
 def velocities(case: Case) -> np.ndarray:
@@ -22,9 +23,9 @@ def velocities(case: Case) -> np.ndarray:
     return np.linspace(sw["v_min"], sw["v_max"], sw["count"])
 
 
-def grid(case: Case) -> np.ndarray:
-    """The sampling points along the beam, from the left end, every DX."""
-    return np.linspace(0.0, case.length, int(round(case.length / DX)) + 1)
+def grid(case: Case, dx: float = DX) -> np.ndarray:
+    """The sampling points along the beam, from the left end, every dx."""
+    return np.linspace(0.0, case.length, int(round(case.length / dx)) + 1)
 
 
 def travel_times(case: Case, v: float) -> np.ndarray:
@@ -64,21 +65,19 @@ def maxima(case: Case, x: np.ndarray, w: np.ndarray) -> dict:
     return out
 
 
-def _modes(case_ref: str, case: Case):
-    """The case's modes and their shapes on the sampling grid, once per worker process."""
-    sw = case.extra["sweep"]
-    key = (case_ref, sw["v_max"])
-    if key not in _MODES:
-        ms = global_modes.damped_modes(case, global_modes.default_modes(case, sw["v_max"])).modes
-        x = grid(case)
-        _MODES[key] = (ms, x, ms.shapes(x))
-    return _MODES[key]
+def modes_on_grid(case: Case, dx: float):
+    """The sweep's modes (enough for v_max) and their shapes every dx: kept in the registry's
+    preparation of the global modes (once per worker process)."""
+    ready = methods.prepare(case, global_modes.METHOD)
+    ms = ready.modes(global_modes.default_modes(case, case.extra["sweep"]["v_max"])).modes
+    x = grid(case, dx)
+    return ms, x, ready.kept(("shapes", ms.count, dx), lambda: ms.shapes(x))
 
 
 def point(case_ref: str, v: float) -> dict:
     """One velocity of a sweep (runs in a worker process or on a Dask worker)."""
     case = load(case_ref)
-    ms, x, phi = _modes(case_ref, case)
+    ms, x, phi = modes_on_grid(case, DX)
     q = modal.coordinates_on_grid(ms, case, v, DX_LOAD / v, int(np.ceil(case.length / DX_LOAD)))
     w = q.T @ phi
     out = {"v": float(v), **maxima(case, x, w)}

@@ -25,17 +25,16 @@ from pathlib import Path
 
 import numpy as np
 
-from analytic import envelope as modal_envelope, global_modes
+from analytic import envelope as modal_envelope
 from cases import Case, load, method, train
 
 from .. import figures
 from ..io import write_atomic, write_json
-from .compute import regions
+from .compute import modes_on_grid, regions
 
 PARTS = ("soft", "strong", "junction")
 DX = 0.2  # m between envelope points (the parabola through a region's best point refines it)
 PERIOD_SAMPLES = 8
-_MODES: dict = {}  # per worker process: the modes and their shapes on the grid
 KEYS = tuple(f"{p}_{d}" for p in PARTS for d in ("down", "up"))
 
 
@@ -75,16 +74,6 @@ def _refined_max(values: np.ndarray, mask: np.ndarray) -> float | None:
     return best
 
 
-def modes_on_grid(case_ref: str, case: Case):
-    """The sweep's modes (enough for v_max) and their shapes every DX, once per process."""
-    key = (case_ref, case.extra["sweep"]["v_max"])
-    if key not in _MODES:
-        ms = global_modes.damped_modes(case, global_modes.default_modes(case, key[1])).modes
-        x = np.linspace(0.0, case.length, int(round(case.length / DX)) + 1)
-        _MODES[key] = (ms, x, ms.shapes(x))
-    return _MODES[key]
-
-
 def passage(case: Case, v: float) -> tuple[float, float]:
     """t from the leading axle's entry until the last axle leaves (s)."""
     return tuple(case.time_along(p, v) for p in method.passage(case))
@@ -101,7 +90,7 @@ def envelope_maxima(case: Case, v: float, modes, x, phi, cache: dict | None = No
 def point(case_ref: str, v: float) -> dict:
     """One speed of a train sweep: every train and the unit single axle."""
     case = load(case_ref)
-    ms, x, phi = modes_on_grid(case_ref, case)
+    ms, x, phi = modes_on_grid(case, DX)
     unit = replace(case, load=replace(case.load, P=1.0, axles=(), train=""))
     row = {"v": float(v), "single_per_N": envelope_maxima(unit, v, ms, x, phi), "trains": {}, "axle_load": {}}
     shared: dict = {}  # the unit axle's coordinates, by phase: the same for every train at v
