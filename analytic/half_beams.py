@@ -18,7 +18,7 @@ import numpy as np
 from cases import Case, Method, Option, Solution, default_step_bound, resolution
 from cases import default_modes as modes_rule
 
-from . import statics
+from . import modal
 from .half_modes import Half, build_half, local_load, pinned_free_roots
 from .junction import FORCES, Joint, integrate
 from .options import MODES_DOC, POINTS, STATIC_CORRECTION
@@ -83,9 +83,7 @@ def field(case: Case, halves, joint: Joint, v: float, x, static: bool = True) ->
         if static:
             xl, on = local_load(h, case, v, joint.times)
             if on.any():
-                G = statics.green(h.case, xl[on], xi)
-                share = (h.shapes(xl[on]) / h.omega2[:, None]).T @ phi
-                w[on] += case.load.P * (G - share)
+                w[on] += case.load.P * modal.residual(h, h.case, xl[on], xi, phi)[0]
         out[:, cols] += np.where(at_junction[cols], 0.5, 1.0) * w
     return out
 

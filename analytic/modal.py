@@ -273,14 +273,24 @@ def field(modes: ModeSet, case: Case, v: float, x, times, static: bool = True,
     if static:
         xp, on = load_position(case, v, times)
         if on.any():
-            P = case.load.P
-            phi_p = modes.shapes(xp[on]) / modes.omega2[:, None]  # (N, T_on)
-            G = P * (green or statics.green)(case, xp[on], x)
-            for wn, n in zip(w, counts):
-                wn[on] += G - P * (phi_p[:n].T @ phi[:n])
+            for wn, r in zip(w, residual(modes, case, xp[on], x, phi, counts, green)):
+                wn[on] += case.load.P * r
     if not estimate:
         return w[0]
     return (w[0], *truncation_estimate(*w))
+
+
+def residual(modes, case: Case, x_load, x, phi=None, counts=None, green=None) -> list[np.ndarray]:
+    """The left-out modes' static flexibility R(x, s) = G(x, s) - sum_(j < n) phi_j(x) phi_j(s) /
+    omega_j^2 (eq. 8's quasi-static correction per unit force) for every force position s in
+    ``x_load`` and point x: (len(x_load), len(x)), one array per mode count n of ``counts``
+    (default: all the modes). ``phi`` are the shapes at x if the caller has them; ``green`` a
+    static solution with the signature of :func:`analytic.statics.green` (default: it).
+    ``modes`` is anything with ``shapes`` and ``omega2`` (a half's modes too)."""
+    phi = modes.shapes(x) if phi is None else phi
+    share = modes.shapes(x_load) / modes.omega2[:, None]  # (N, S)
+    G = (green or statics.green)(case, x_load, x)
+    return [G - share[:n].T @ phi[:n] for n in (counts or [modes.omega2.size])]
 
 
 def truncation_estimate(w_full, w_half, w_quarter) -> tuple[float, np.ndarray]:

@@ -709,11 +709,8 @@ def snapshots(modes: modal.ModeSet, case: Case, v: float, x, times, result: Marc
         on = on_beam[:, a]
         if not on.any():
             continue
-        xc = positions[on, a]
-        G = statics.green(case, xc, x)
-        phi_c = modes.shapes(xc) / modes.omega2[:, None]
-        for w, n in zip(out, counts):
-            w[on] += result.snapshot_force[on, a][:, None] * (G - phi_c[:n].T @ phi[:n])
+        for w, r in zip(out, modal.residual(modes, case, positions[on, a], x, phi, counts)):
+            w[on] += result.snapshot_force[on, a][:, None] * r
     return out
 
 

@@ -135,6 +135,8 @@ def parser() -> argparse.ArgumentParser:
     rep.add_argument("cases", nargs="*")
     rep.add_argument("--all", action="store_true", help="every bundled case with runs")
     rep.add_argument("--out", default="reports")
+    rep.add_argument("--workers", type=int, default=None,
+                     help="processes the cases are shared among (default: one per core)")
     return p
 
 
@@ -433,9 +435,12 @@ def _report(args) -> int:
     names = bundled_names() if args.all else list(args.cases)
     if not names:
         raise CaseError("report: name at least one case, or --all")
+    if args.workers is not None and args.workers < 1:
+        raise CaseError(f"--workers: must be >= 1, got {args.workers}")
     for name in names:
         _load(name)
-    return report.main(names, args.out, only_with_runs=args.all)  # 1 when a declared tolerance fails
+    # 1 when a declared tolerance fails
+    return report.main(names, args.out, only_with_runs=args.all, workers=args.workers)
 
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@ renamed. The exit status is 1 when a tolerance the case declares fails.
 from __future__ import annotations
 
 import datetime
+import os
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -23,9 +24,13 @@ from . import figures, frequencies, length_study, methods, theories, vehicles
 from .io import write_atomic, write_json
 from .metrics import discrepancy, resample, verdict
 from .progress import Progress
+from .sweep.execute import in_processes
 
 # Points along the beam and instants over the passage of the space-time figure.
 SPACE_TIME_POINTS, SPACE_TIME_TIMES = 801, 301
+# Processes for the cases of one report: one per core (each case's work is serial but for its
+# length study's pool).
+REPORT_WORKERS = os.cpu_count() or 1
 SPACE_TIME_METHOD = "global-modes"  # the space-time figure's: every snapshot at once, vehicles included
 
 
@@ -35,7 +40,9 @@ def _judged(name: str) -> bool:
     return methods.get(name).judged
 
 
-def main(names, out, only_with_runs=False) -> int:
+def main(names, out, only_with_runs=False, workers: int | None = None) -> int:
+    """Every named case's report under ``out``, the cases shared among ``workers`` processes
+    (default: one per core; each case is one process's work, its own pools included)."""
     out = Path(out)
     t0 = time.perf_counter()
     chosen = [load(n) for n in names]
@@ -43,9 +50,13 @@ def main(names, out, only_with_runs=False) -> int:
         chosen = [c for c in chosen if c.runs]
     work = sum(len(methods.runs_for(c)) * len(methods.names()) + 1 for c in chosen)
     bar = Progress(work)
+    workers = min(len(chosen), workers or REPORT_WORKERS)
+    if workers > 1:
+        reports = in_processes(_case_in_worker, [(c, out / c.name) for c in chosen], workers, bar.step)
+    else:
+        reports = [case_report(case, out / case.name, bar) for case in chosen]
     rows, failed = [], False
-    for case in chosen:
-        metrics = case_report(case, out / case.name, bar)
+    for case, metrics in zip(chosen, reports):
         failed |= metrics["verdict"] == "fail"
         for run in metrics["runs"]:
             for pair, d in run["pairs"].items():
@@ -58,6 +69,19 @@ def main(names, out, only_with_runs=False) -> int:
         print(f"{name:<22} {v:7.2f}  {pair:<30} {worst:9.2e}  {ok}")
     print(f"reports written to {out}/ in {time.perf_counter() - t0:.1f} s")
     return 1 if failed else 0
+
+
+class _Posted:
+    """A worker's progress bar: each step posted to the parent's (:func:`in_processes`)."""
+
+    def __init__(self, post):
+        self.step = post
+
+
+def _case_in_worker(item, post) -> dict:
+    """One case's report in a worker process: (case, folder) -> its metrics."""
+    case, folder = item
+    return case_report(case, folder, _Posted(post))
 
 
 def _solve_all(case: Case, bar: Progress):

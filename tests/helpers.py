@@ -125,3 +125,16 @@ def to_toml(d: dict) -> str:
 
 def _nested(v) -> bool:
     return isinstance(v, list) and bool(v) and isinstance(v[0], dict)
+
+
+def posting_square(item, post):
+    """A worker for compare.sweep.execute.in_processes: posts two labels, returns item^2."""
+    post(f"{item} a")
+    post(f"{item} b")
+    return item * item
+
+
+def refusing(item, post):
+    """A worker that refuses its item as bad input."""
+    from cases import CaseError
+    raise CaseError(f"item: refused {item}")

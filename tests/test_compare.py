@@ -94,3 +94,24 @@ def test_failed_tolerance_exits_nonzero(tmp_path):
     m = json.loads((tmp_path / "rep" / "small" / "metrics.json").read_text())
     assert m["verdict"] == "fail"
     assert m["runs"][0]["pairs"]["global-modes vs fem"]["verdict"] == "fail"
+
+
+def test_work_in_processes_returns_in_order_and_counts_every_posted_step():
+    from compare.sweep.execute import in_processes
+    from helpers import posting_square
+    posted = []
+    assert in_processes(posting_square, [3, 1, 2], 2, posted.append) == [9, 1, 4]
+    assert sorted(posted) == ["1 a", "1 b", "2 a", "2 b", "3 a", "3 b"]
+
+
+def test_a_worker_s_bad_input_is_raised_in_the_parent_as_itself():
+    from compare.sweep.execute import in_processes
+    from helpers import refusing
+    with pytest.raises(cases.CaseError, match="item: refused 2"):
+        in_processes(refusing, [2, 5], 2)
+
+
+def test_report_workers_below_one_are_refused(capsys):
+    from compare.cli import main
+    assert main(["report", "cantilever", "--workers", "0"]) == 2
+    assert "--workers: must be >= 1, got 0" in capsys.readouterr().err

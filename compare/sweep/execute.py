@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import functools
 import multiprocessing
+import os
+import queue as queues
 
 from ..interrupt import ignore_in_worker
 
@@ -56,3 +58,70 @@ def _dask(compute, case_ref, todo, scheduler):
         client.cancel([f for f in futures if not f.done()])
         if own:
             client.close()
+
+
+# BLAS threads per process when several processes share the machine: one each, so that
+# workers x threads stays within the cores (set before a spawned worker imports numpy).
+BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+# Seconds between two looks at the workers while none has posted anything.
+POLL = 0.2
+
+
+def in_processes(fn, items, workers: int, progress=None) -> list:
+    """``fn(item, post)`` for every item, each in a process of its own, at most ``workers`` at
+    once: the results in the items' order. ``post(label)`` in a worker calls ``progress(label)``
+    in the parent (the progress bar counts the workers' steps). The processes are not daemons,
+    so a worker may run a pool of its own (a study's); whatever ends the call, the workers
+    still running are terminated and joined. A worker's exception is raised here.
+    """
+    ctx = multiprocessing.get_context("spawn")
+    inbox = ctx.Queue()
+    todo, running, results = list(enumerate(items)), {}, {}
+    saved = {name: os.environ.get(name) for name in BLAS_THREADS}
+    try:
+        os.environ.update({name: "1" for name in BLAS_THREADS})
+        while todo or running:
+            while todo and len(running) < workers:
+                index, item = todo.pop(0)
+                proc = ctx.Process(target=_worker, args=(fn, index, item, inbox), daemon=False)
+                proc.start()
+                running[index] = proc
+            try:
+                kind, index, value = inbox.get(timeout=POLL)
+            except queues.Empty:
+                for index, proc in list(running.items()):
+                    if not proc.is_alive() and proc.exitcode != 0:
+                        raise RuntimeError(f"a worker died with exit code {proc.exitcode}")
+                continue
+            if kind == "post":
+                if progress is not None:
+                    progress(value)
+            elif kind == "done":
+                results[index] = value
+                running.pop(index).join()
+            else:  # "error": the worker's exception, raised in the parent
+                running.pop(index).join()
+                raise value
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+        for proc in running.values():
+            proc.terminate()
+        for proc in running.values():
+            proc.join()
+    return [results[i] for i in range(len(results))]
+
+
+def _worker(fn, index, item, inbox) -> None:
+    """One item in its own process: its posts, then its result or its exception."""
+    ignore_in_worker()
+    try:
+        inbox.put(("done", index, fn(item, lambda label: inbox.put(("post", index, label)))))
+    except Exception as exc:  # noqa: BLE001 - handed to the parent, which raises it
+        try:
+            inbox.put(("error", index, exc))
+        except Exception:  # noqa: BLE001 - an exception that cannot be pickled: its words
+            inbox.put(("error", index, RuntimeError(f"{type(exc).__name__}: {exc}")))
