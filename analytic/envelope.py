@@ -31,6 +31,7 @@ from scipy.linalg.blas import daxpy
 
 from cases import Case, budget, free_wave_frequency, load_wavenumber
 from cases.method import unit_case
+from cases.result import RATES
 
 from . import modal, statics
 
@@ -105,22 +106,31 @@ def phases(offsets, v: float, t_first: float, dt: float) -> list[Phase]:
 class TrainSeries:
     """The train's modal coordinates on the grid, time-major (K, N), and, per phase, what the
     static correction needs: the positions' rows of G (M, X), their first grid index, and the
-    shifts. Time-major because an axle is a block of whole rows: one in-place BLAS axpy."""
+    shifts. Time-major because an axle is a block of whole rows: one in-place BLAS axpy.
 
-    q: np.ndarray
-    static: list  # per phase: (G rows (M, X), the grid index m of row 0, the axles' P, their shifts)
+    With rates, ``q`` and each phase's rows of G hold one entry per time derivative (0: w, 1:
+    its velocity, 2: its acceleration): the modal coordinates' derivatives, and the quasi-static
+    remainder's, which moves with the force: d/dt R(x, s(t)) = (ds/dt) dR/ds, and
+    d^2/dt^2 R = v^2 d^2R/ds^2 (s moves at constant speed; R = G - sum phi phi / omega^2 is
+    twice differentiable in s, G having its first jump in the third derivative).
+    """
+
+    q: list  # per derivative: (K, N)
+    static: list  # per phase: (G rows per derivative [(M, X)], the grid index m of row 0, the axles' P, shifts)
 
 
 def train_series(modes: modal.ModeSet, case: Case, v: float, x, t_first: float, dt: float, samples: int,
-                 static: bool = True, cache: dict | None = None) -> TrainSeries:
+                 static: bool = True, cache: dict | None = None, rates: int = 0) -> TrainSeries:
     """The train's coordinates at t_first + k dt, k < samples, and (``static``) the rows of G
     its axles pass through: one unit solve a phase, each axle a slice of it. ``cache`` keeps
-    the unit solves between trains at the same v and dt (a sweep's trains share phases)."""
+    the unit solves between trains at the same v and dt (a sweep's trains share phases);
+    ``rates`` time derivatives (0, 1 or 2) come with them (:class:`TrainSeries`)."""
     unit = unit_case(case)
     axles = case.load.axle_set
     P = np.array([a.P for a in axles])
-    q = np.zeros((samples, modes.count))
+    q = [np.zeros((samples, modes.count)) for _ in range(rates + 1)]
     t_exit = unit.load_exit_time * unit.load.v / v
+    travel = unit.load.direction * v  # ds/dt of every axle
     corrections = []
     for ph in phases([a.offset for a in axles], v, t_first, dt):
         shifts = np.array(ph.shifts)
@@ -128,50 +138,67 @@ def train_series(modes: modal.ModeSet, case: Case, v: float, x, t_first: float, 
         if m_hi < m_lo:
             continue  # none of these axles has entered within the window
         own = ph.phi + dt * np.arange(m_lo, m_hi + 1)
-        Q = _cached_unit(cache, modes, unit, v, dt, ph.phi, m_lo, m_hi)
-        for j, n in zip(ph.axles, ph.shifts):
-            _add_shifted(q, Q, n - m_lo, P[j])
+        Q = _cached_unit(cache, modes, unit, v, dt, ph.phi, m_lo, m_hi, rates)
+        for d in range(rates + 1):
+            for j, n in zip(ph.axles, ph.shifts):
+                _add_shifted(q[d], Q[d], n - m_lo, P[j])
         if not static:
             continue
         on = np.flatnonzero(own <= t_exit * (1 + 1e-12))  # own >= 0 already
         if on.size == 0:
             continue
-        positions = unit.load_start + unit.load.direction * v * own[on]
-        share = np.ascontiguousarray((modes.shapes(positions) / modes.omega2[:, None]).T)  # (M_on, N)
-        for j, n in zip(ph.axles, ph.shifts):
-            _add_shifted(q, share, n - m_lo - int(on[0]), -P[j])
-        G = np.ascontiguousarray(statics.green(case, positions, x))
+        positions = unit.load_start + travel * own[on]
+        # G itself as the deflection always had it; its derivatives along the load in one pass
+        G = [statics.green(case, positions, x)] + \
+            [travel**d * g for d, g in zip(range(1, rates + 1),
+                                           statics.green_along_load(case, positions, x, range(1, rates + 1)))]
+        G = [np.ascontiguousarray(g) for g in G]
+        for d in range(rates + 1):
+            share = np.ascontiguousarray((travel**d * modes.shapes(positions, d) / modes.omega2[:, None]).T)
+            for j, n in zip(ph.axles, ph.shifts):
+                _add_shifted(q[d], share, n - m_lo - int(on[0]), -P[j])
         corrections.append((G, m_lo + int(on[0]), P[list(ph.axles)], shifts))
     return TrainSeries(q, corrections)
 
 
 def unit_coordinates(modes: modal.ModeSet, unit: Case, v: float, dt: float, phi: float, m_lo: int,
-                     m_hi: int) -> np.ndarray:
-    """q_1 at the own times m dt + phi, m_lo <= m <= m_hi, time-major: (M, N).
+                     m_hi: int, rates: int = 0) -> list:
+    """q_1 at the own times m dt + phi, m_lo <= m <= m_hi, time-major: [(M, N)], and its first
+    ``rates`` time derivatives after it.
 
-    By the step recursion (:func:`analytic.modal.coordinates_on_grid`, O(modes) a step, 8 x
-    faster than the closed form on a long grid and equal to it within 1e-12): on its grid
-    t_k = k dt the force enters at dt - phi, so t_k is own time (k - 1) dt + phi. A steady
-    entry's initial state belongs to own time 0, so it takes the closed form.
+    By the exact moving-force pass (:func:`analytic.modal.coordinates_on_grid`, equal to the
+    closed form within 1e-12): on its grid t_k = k dt the force enters at dt - phi, so t_k is
+    own time (k - 1) dt + phi. A steady entry's initial state belongs to own time 0, so it
+    takes the closed form. The acceleration is the modal equation's:
+    q'' = phi_j(s(t)) - 2 a q' - omega^2 q while the unit force is on the beam.
     """
+    own = phi + dt * np.arange(m_lo, m_hi + 1)
     if unit.load.entry == "steady":
-        q = modal.coordinates(modes, unit, v, phi + dt * np.arange(m_lo, m_hi + 1))
+        q, dq = modal.coordinates(modes, unit, v, own, velocity=True)
     elif phi == 0.0:
-        q = modal.coordinates_on_grid(modes, unit, v, dt, m_hi)[:, m_lo:]
+        q, dq = modal.coordinates_on_grid(modes, unit, v, dt, m_hi, velocity=True, first=m_lo)
     else:
-        q = modal.coordinates_on_grid(modes, unit, v, dt, m_hi + 1, t_start=dt - phi)[:, m_lo + 1:]
-    return np.ascontiguousarray(q.T)
+        q, dq = modal.coordinates_on_grid(modes, unit, v, dt, m_hi + 1, t_start=dt - phi, velocity=True,
+                                          first=m_lo + 1)
+    out = [q, dq][:rates + 1]
+    if rates >= 2:
+        force = np.zeros_like(q)
+        position, on = modal.load_position(unit, v, own)
+        if on.any():
+            force[:, on] = modes.shapes(position[on])
+        out.append(force - 2.0 * modes.a[:, None] * dq - modes.omega2[:, None] * q)
+    return [np.ascontiguousarray(part.T) for part in out]
 
 
-def _cached_unit(cache, modes, unit, v, dt, phi, m_lo, m_hi):
-    """unit_coordinates, kept in ``cache`` by (v, dt, phase) and sliced for shorter needs."""
+def _cached_unit(cache, modes, unit, v, dt, phi, m_lo, m_hi, rates=0):
+    """unit_coordinates, kept in ``cache`` by (v, dt, phase, rates) and sliced for shorter needs."""
     if cache is None or unit.load.entry == "steady":
-        return unit_coordinates(modes, unit, v, dt, phi, m_lo, m_hi)
-    key = (v, dt, round(phi / dt / PHASE_TOLERANCE))
+        return unit_coordinates(modes, unit, v, dt, phi, m_lo, m_hi, rates)
+    key = (v, dt, round(phi / dt / PHASE_TOLERANCE), rates)
     have = cache.get(key)
-    if have is None or have.shape[0] <= m_hi:
-        have = cache[key] = unit_coordinates(modes, unit, v, dt, phi, 0, m_hi)
-    return have[m_lo:m_hi + 1]
+    if have is None or have[0].shape[0] <= m_hi:
+        have = cache[key] = unit_coordinates(modes, unit, v, dt, phi, 0, m_hi, rates)
+    return [part[m_lo:m_hi + 1] for part in have]
 
 
 def _add_shifted(out: np.ndarray, values: np.ndarray, shift: int, scale: float = 1.0) -> None:
@@ -191,10 +218,11 @@ def _axpy(a: float, x: np.ndarray, y: np.ndarray) -> None:
     daxpy(np.ascontiguousarray(x).reshape(-1), y_flat, a=a)
 
 
-def static_block(series: TrainSeries, k0: int, k1: int, points: int) -> np.ndarray:
-    """sum_j P_j G(x, s_j(t_k)) for k0 <= k < k1: (k1 - k0, X)."""
+def static_block(series: TrainSeries, k0: int, k1: int, points: int, rate: int = 0) -> np.ndarray:
+    """sum_j P_j G(x, s_j(t_k)) (or its ``rate``-th time derivative) for k0 <= k < k1: (k1 - k0, X)."""
     out = np.zeros((k1 - k0, points))
-    for G, m_first, P, shifts in series.static:
+    for rows, m_first, P, shifts in series.static:
+        G = rows[rate]
         for Pj, n in zip(P, shifts):
             # row k of the block takes G row (k0 + k + n - m_first)
             lo = max(0, m_first - n - k0)
@@ -221,7 +249,7 @@ def train_field(modes: modal.ModeSet, case: Case, v: float, x, times, static: bo
     times = np.asarray(times, float)
     dt = times[1] - times[0] if times.size > 1 else 1.0
     series = train_series(modes, case, v, x, float(times[0]), dt, times.size, static)
-    w = series.q @ modes.shapes(x)
+    w = series.q[0] @ modes.shapes(x)
     return w + static_block(series, 0, times.size, x.size) if static else w
 
 
@@ -271,19 +299,21 @@ def size(samples: int, modes: int, step: float, per_period: int | None = None) -
 
 
 def envelope(modes: modal.ModeSet, case: Case, v: float, x, t_first: float, t_last: float,
-             static: bool = True, per_period: int | None = None, phi=None, cache: dict | None = None):
-    """(down, up, t_down, t_up, step) of w over t_first .. t_last at the points x.
+             static: bool = True, per_period: int | None = None, phi=None, cache: dict | None = None,
+             rates: int = 0):
+    """(down, up, t_down, t_up, step) of w over t_first .. t_last at the points x; with
+    ``rates`` (1 or 2) a sixth item: {"velocity": (down, up, t_down, t_up)[, "acceleration":
+    ...]} of w's time derivatives, positive downward like w.
 
     ``per_period`` samples a free-wave period (default SAMPLES_PER_PERIOD); ``phi`` are the
     shapes at x, if the caller has them; ``cache`` as for :func:`train_series`."""
     step, samples = sampling(case, v, t_first, t_last, per_period)
-    size(samples, modes.count, step, per_period)
+    size(samples * (rates + 1), modes.count, step, per_period)
     dt = step / v
-    series = train_series(modes, case, v, x, t_first, dt, samples, static, cache)
+    series = train_series(modes, case, v, x, t_first, dt, samples, static, cache, rates)
     phi = modes.shapes(x) if phi is None else phi
-    down = np.full(x.size, -np.inf)
-    up = np.full(x.size, -np.inf)
-    t_down, t_up = np.zeros(x.size), np.zeros(x.size)
+    found = [[np.full(x.size, -np.inf), np.full(x.size, -np.inf), np.zeros(x.size), np.zeros(x.size)]
+             for _ in range(rates + 1)]
     # the samples the envelope takes are those up to t_last, a prefix of the grid; the blocks
     # cover just them (a block made only of the quartic's extra samples past t_last has no
     # sample of its own, and has no extreme to give)
@@ -291,15 +321,19 @@ def envelope(modes: modal.ModeSet, case: Case, v: float, x, t_first: float, t_la
     for k0 in range(0, owned, TIME_BLOCK):
         k1 = min(owned, k0 + TIME_BLOCK)
         a, b = max(0, k0 - 2), min(samples, k1 + 2)  # two neighbours each side for the quartic
-        w = series.q[a:b] @ phi
-        if static:
-            w += static_block(series, a, b, x.size)
         own = np.zeros(b - a, bool)
         own[k0 - a:k1 - a] = True
         window = (-a, (t_last - t_first) / dt - a)  # in rows of this block
-        for sign, best, when in ((1.0, down, t_down), (-1.0, up, t_up)):
-            value, row = refined_extremes(sign * w, own, window)
-            better = value > best
-            best[better] = value[better]
-            when[better] = t_first + (a + row[better]) * dt
-    return down, up, t_down, t_up, step
+        for rate, (down, up, t_down, t_up) in enumerate(found):
+            w = series.q[rate][a:b] @ phi
+            if static:
+                w += static_block(series, a, b, x.size, rate)
+            for sign, best, when in ((1.0, down, t_down), (-1.0, up, t_up)):
+                value, row = refined_extremes(sign * w, own, window)
+                better = value > best
+                best[better] = value[better]
+                when[better] = t_first + (a + row[better]) * dt
+    (down, up, t_down, t_up), rest = found[0], found[1:]
+    if not rates:
+        return down, up, t_down, t_up, step
+    return down, up, t_down, t_up, step, {RATES[i + 1]: tuple(extremes) for i, extremes in enumerate(rest)}

@@ -399,6 +399,9 @@ class GlobalModes(Method):
     options = (Option("modes", "int", None, MODES_DOC.format(factor=MODE_FACTOR) + f"; under a vehicle "
                       f"{vehicle_modes.VEHICLE_MODE_FACTOR} times that", minimum=1), POINTS,
                STATIC_CORRECTION,
+               Option("rates", "bool", False, "envelopes: also the velocity and acceleration envelopes (the "
+                      "modal coordinates' derivatives and the static correction's, v dR/ds and v^2 d^2R/ds^2; "
+                      "twice the envelope's cost)"),
                Option("period_samples", "int", envelope.SAMPLES_PER_PERIOD, "envelope samples per free-wave "
                       "period 2 pi / omega_c (HSLM-A1 on case study 2: 12 leave 2e-3 of the peak, 24 leave 2e-4)",
                       minimum=4),
@@ -476,20 +479,23 @@ class GlobalModes(Method):
         static = options["static_correction"]
         step = []
 
+        rates = 2 if options["rates"] else 0
+
         def solve(stepped):
             ms = kept_modes(prepared, stepped, count).modes
-            down, up, t_down, t_up, travel = envelope.envelope(ms, stepped, v, x, t_first, t_last, static,
-                                                               per_period=options["period_samples"])
+            down, up, t_down, t_up, travel, *more = envelope.envelope(
+                ms, stepped, v, x, t_first, t_last, static, per_period=options["period_samples"], rates=rates)
             step.append(travel)
-            return down, up, t_down, t_up
+            return down, up, t_down, t_up, (more[0] if more else {})
 
-        (down, up, t_down, t_up), numerics, warnings = self._graded(case, v, options, solve, envelopes=True)
-        return EnvelopeSolution(x=x, down=down, up=up, t_down=t_down, t_up=t_up,
+        (down, up, t_down, t_up, found), numerics, warnings = self._graded(case, v, options, solve, envelopes=True)
+        return EnvelopeSolution(x=x, down=down, up=up, t_down=t_down, t_up=t_up, rates=found,
                                 numerics={"modes": count, "points": options["points"], "static_correction": static,
                                           "travel_step": step[0], "period_samples": options["period_samples"],
                                           "axles": len(case.load.axle_set), **numerics},
                                 warnings=resolution.modes(case, v, count, case.length, METHOD) +
-                                resolution.envelope_sampling(options["period_samples"], METHOD) + warnings)
+                                resolution.envelope_sampling(options["period_samples"], METHOD) +
+                                resolution.envelope_rates(options["rates"], METHOD) + warnings)
 
     def _modes(self, prepared, count):
         if prepared.case.graded:
@@ -518,10 +524,13 @@ class GlobalModes(Method):
         value, other = fine[0], coarse[0]
         peak = np.abs(value).max() if value.size else 0.0
         numerics["staircase_change"] = float(np.abs(value - other).max() / peak) if peak > 0 else 0.0
-        if envelopes:
-            down, up, t_down, t_up = fine
+        if envelopes:  # the rates' extremes extrapolated the same way, their times the fine staircase's
+            down, up, t_down, t_up, rates = fine
+            rates = {name: (staircase.richardson(d, coarse[4][name][0], steps / half),
+                            staircase.richardson(u, coarse[4][name][1], steps / half), td, tu)
+                     for name, (d, u, td, tu) in rates.items()}
             return (staircase.richardson(down, coarse[0], steps / half),
-                    staircase.richardson(up, coarse[1], steps / half), t_down, t_up), numerics, warnings
+                    staircase.richardson(up, coarse[1], steps / half), t_down, t_up, rates), numerics, warnings
         w = staircase.richardson(value, other, steps / half)
         if half < 2:  # no quarter level: the unextrapolated value's error bounds the extrapolated one
             return (w, fine[1] + (value - other) / ((steps / half) ** 2 - 1.0), fine[2]), numerics, warnings

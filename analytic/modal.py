@@ -190,8 +190,9 @@ def _segment_left_of(case: Case, x: float) -> int:
     return 0
 
 
-def coordinates(modes: ModeSet, case: Case, v: float, times) -> np.ndarray:
-    """Modal coordinates P q_j(t), (N, T), the closed-form eq. (8) segment by segment.
+def coordinates(modes: ModeSet, case: Case, v: float, times, velocity: bool = False):
+    """Modal coordinates P q_j(t), (N, T), the closed-form eq. (8) segment by segment; with
+    ``velocity`` the pair (q, q').
 
     Each segment contributes its forced response while the load is on it and
     the free vibration from its exit state afterwards (summing states, never
@@ -202,6 +203,7 @@ def coordinates(modes: ModeSet, case: Case, v: float, times) -> np.ndarray:
     a = modes.a[:, None, None]
     w2 = modes.omega2[:, None, None]
     q = np.zeros((N, times.size))
+    dq = np.zeros((N, times.size))
     d = case.load.direction
     for i, t_in, t_out, xi_in in load_path(case, v):
         seg = modes.segments[i]
@@ -218,19 +220,24 @@ def coordinates(modes: ModeSet, case: Case, v: float, times) -> np.ndarray:
             idx = np.flatnonzero(on)
             for lo in range(0, idx.size, chunk):
                 sel = idx[lo:lo + chunk]
-                qq, _ = duhamel.forced(s[:, :, None], e0[:, :, None], a, w2, tau[sel][None, None, :])
+                qq, vv = duhamel.forced(s[:, :, None], e0[:, :, None], a, w2, tau[sel][None, None, :])
                 q[:, sel] += np.einsum("nm,nmt->nt", seg.c, qq).real
+                if velocity:
+                    dq[:, sel] += np.einsum("nm,nmt->nt", seg.c, vv).real
         off = tau > span
         if off.any():
-            qf, _ = duhamel.free(qe[:, None], dqe[:, None], modes.a[:, None], modes.omega2[:, None],
-                                 tau[off][None, :] - span)
+            qf, vf = duhamel.free(qe[:, None], dqe[:, None], modes.a[:, None], modes.omega2[:, None],
+                                  tau[off][None, :] - span)
             q[:, off] += qf
-    out = case.load.P * q
+            dq[:, off] += vf
+    out, dout = case.load.P * q, case.load.P * dq
     if case.load.entry == "steady":  # the track already moving: the initial state vibrates freely
         q0, dq0 = initial_state(modes, case, v)
-        out += duhamel.free(q0[:, None], dq0[:, None], modes.a[:, None], modes.omega2[:, None],
-                            np.maximum(times, 0.0)[None, :])[0]
-    return out
+        fq, fv = duhamel.free(q0[:, None], dq0[:, None], modes.a[:, None], modes.omega2[:, None],
+                              np.maximum(times, 0.0)[None, :])
+        out += fq
+        dout += fv
+    return (out, dout) if velocity else out
 
 
 def load_position(case: Case, v: float, times) -> tuple[np.ndarray, np.ndarray]:
@@ -322,13 +329,14 @@ def passes(modes: ModeSet, case: Case, v: float, t_start: float = 0.0) -> list[p
 
 
 def coordinates_on_grid(modes: ModeSet, case: Case, v: float, dt: float, steps: int, project=None,
-                        t_start: float = 0.0):
+                        t_start: float = 0.0, velocity: bool = False, first: int = 0):
     """P q_j(t_k) at t_k = k dt, k = 0..steps: the closed forms of :func:`coordinates` by the
     exact moving-force pass over blocks of steps (:func:`analytic.propagation.on_grid`).
 
     The load enters ``case`` at t_start (0: as the case says); the initial state (at rest, or
     the steady entry's, :func:`initial_state`) belongs to t = 0. With ``project`` (R, N) only
-    project @ q is kept: (R, steps + 1).
+    project @ q is kept: (R, steps + 1). With ``velocity`` the pair (q, q'); from ``first`` on
+    only (k = first .. steps), if given.
     """
     return propagation.on_grid(modes, case.load.P, passes(modes, case, v, t_start), dt, steps,
-                               initial_state(modes, case, v), project)
+                               initial_state(modes, case, v), project, velocity, first)

@@ -106,56 +106,78 @@ def closed_form(modes, P: float, q0, dq0, t0: float, active: Pass | None, tau, v
     return q, (dq if velocity else None)
 
 
-def uniform(modes, P: float, q0, dq0, t0: float, active: Pass | None, delta: float, dt: float, n: int) -> np.ndarray:
-    """q at t0 + delta + i dt, i < n, (N, n): by blocks of B steps (the module's identity), the
-    closed form at the blocks' starts and at a last partial block."""
+def uniform(modes, P: float, q0, dq0, t0: float, active: Pass | None, delta: float, dt: float, n: int,
+            velocity: bool = False):
+    """q (and with ``velocity`` q') at t0 + delta + i dt, i < n, (N, n) each: by blocks of B steps
+    (the module's identity, and its time derivative for q'), the closed form at the blocks'
+    starts and at a last partial block."""
     if n <= DIRECT_TIMES:
-        return closed_form(modes, P, q0, dq0, t0, active, delta + dt * np.arange(n))[0]
+        q, dq = closed_form(modes, P, q0, dq0, t0, active, delta + dt * np.arange(n), velocity)
+        return (q, dq) if velocity else q
     B = int(math.ceil(math.sqrt(n)))
     J = n // B
     N = modes.count
     out = np.empty((N, n))
+    dout = np.empty((N, n)) if velocity else None
     starts = delta + dt * B * np.arange(J)
     qj, dqj = closed_form(modes, P, q0, dq0, t0, active, starts, velocity=True)  # (N, J)
     i_dt = dt * np.arange(B)
-    C, S = duhamel.damped_pair(modes.a[:, None], modes.omega2[:, None], i_dt[None, :])
-    Fq, Fv = C + modes.a[:, None] * S, S  # (N, B): the free state's share at i dt
+    a, w2 = modes.a[:, None], modes.omega2[:, None]
+    C, S = duhamel.damped_pair(a, w2, i_dt[None, :])
+    Fq, Fv = C + a * S, S  # (N, B): the free state's share at i dt, q row
+    Gq, Gv = -w2 * S, C - a * S  # and q' row
     if active is not None:
         anchor = np.where(active.s.real > 0.0, (B - 1) * dt, 0.0)  # (N, m)
-        K = duhamel.forced(active.s[:, :, None], (-active.s * anchor)[:, :, None], modes.a[:, None, None],
-                           modes.omega2[:, None, None], i_dt[None, None, :])[0]  # (N, m, B)
+        K, Kv = duhamel.forced(active.s[:, :, None], (-active.s * anchor)[:, :, None], modes.a[:, None, None],
+                               modes.omega2[:, None, None], i_dt[None, None, :])  # (N, m, B) each
         e = active.shifted(t0)
     rows = max(1, int(CHUNK // max(1, N * B * (1 if active is None else active.c.shape[1]))))
     for j0 in range(0, J, rows):
         j1 = min(J, j0 + rows)
         block = qj[:, j0:j1, None] * Fq[:, None, :] + dqj[:, j0:j1, None] * Fv[:, None, :]  # (N, J', B)
+        if velocity:
+            dblock = qj[:, j0:j1, None] * Gq[:, None, :] + dqj[:, j0:j1, None] * Gv[:, None, :]
         if active is not None:
             weight = active.c[:, :, None] * np.exp(e[:, :, None] + active.s[:, :, None] *
                                                    (starts[None, None, j0:j1] + anchor[:, :, None]))  # (N, m, J')
-            block += P * np.matmul(weight.transpose(0, 2, 1), K).real
+            weight = weight.transpose(0, 2, 1)
+            block += P * np.matmul(weight, K).real
+            if velocity:
+                dblock += P * np.matmul(weight, Kv).real
         out[:, j0 * B:j1 * B] = block.reshape(N, -1)
+        if velocity:
+            dout[:, j0 * B:j1 * B] = dblock.reshape(N, -1)
     if J * B < n:
-        out[:, J * B:] = closed_form(modes, P, q0, dq0, t0, active, delta + dt * np.arange(J * B, n))[0]
-    return out
+        q, dq = closed_form(modes, P, q0, dq0, t0, active, delta + dt * np.arange(J * B, n), velocity)
+        out[:, J * B:] = q
+        if velocity:
+            dout[:, J * B:] = dq
+    return (out, dout) if velocity else out
 
 
-def on_grid(modes, P: float, path: list[Pass], dt: float, steps: int, initial, project=None) -> np.ndarray:
-    """P q_j(k dt), k = 0 .. steps, under the force P along ``path``, from the state
-    ``initial`` = (q, q') at t = 0 (in the units of P q): (N, steps + 1), or project @ q for an
-    (R, N) ``project``."""
+def on_grid(modes, P: float, path: list[Pass], dt: float, steps: int, initial, project=None,
+            velocity: bool = False, first: int = 0):
+    """P q_j(k dt), k = first .. steps, under the force P along ``path``, from the state
+    ``initial`` = (q, q') at t = 0 (in the units of P q): (N, steps + 1 - first), or project @ q
+    for an (R, N) ``project``; with ``velocity`` the pair (q, q'). The grid before ``first`` is
+    never evaluated: the state crosses it interval by interval, in closed form."""
     t = dt * np.arange(steps + 1)
     q0, dq0 = (np.asarray(s, float) for s in initial)
     rows = modes.count if project is None else project.shape[0]
-    out = np.empty((rows, steps + 1))
+    out = np.empty((rows, steps + 1 - first))
+    dout = np.empty((rows, steps + 1 - first)) if velocity else None
     # grid times per evaluation: the (modes x times) result stays within the chunk
     most = max(DIRECT_TIMES, int(CHUNK // max(1, modes.count)))
     for lo, hi, active in intervals(path):
         k0, k1 = np.searchsorted(t, lo, "left"), np.searchsorted(t, hi, "left")
-        for a in range(k0, k1, most):
+        for a in range(max(k0, first), k1, most):
             b = min(k1, a + most)
-            q = uniform(modes, P, q0, dq0, lo, active, t[a] - lo, dt, b - a)
-            out[:, a:b] = q if project is None else project @ q
+            got = uniform(modes, P, q0, dq0, lo, active, t[a] - lo, dt, b - a, velocity)
+            q, dq = got if velocity else (got, None)
+            out[:, a - first:b - first] = q if project is None else project @ q
+            if velocity:
+                dout[:, a - first:b - first] = dq if project is None else project @ dq
         if math.isfinite(hi) and k1 <= steps:
             q, dq = closed_form(modes, P, q0, dq0, lo, active, [hi - lo], velocity=True)
             q0, dq0 = q[:, 0], dq[:, 0]
-    return out
+    return (out, dout) if velocity else out

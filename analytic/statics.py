@@ -27,32 +27,54 @@ from cases import Case, CaseError
 from . import assembly, segments, theory_statics
 
 
-def infinite_green(EI: float, k: float, r, derivative: int = 0, side=None):
-    """d^n/dr^n of the static deflection at distance r from a unit force on an infinite beam.
+def infinite_green(EI: float, k: float, r, derivative=0, side=None):
+    """d^n/dr^n of the static deflection at distance r from a unit force on an infinite beam;
+    ``derivative`` a tuple gives a list, one array per order, sharing the exponentials.
 
     ``side`` (+-1) picks the one-sided limit at r = 0 for odd derivatives.
     """
+    orders = (derivative,) if np.isscalar(derivative) else tuple(derivative)
     r = np.asarray(r, float)
     s = np.sign(r) if side is None else np.where(r == 0, side, np.sign(r))
     a = np.abs(r)
     if k == 0.0:
-        return [a**3 / (12 * EI), s * a * a / (4 * EI), a / (2 * EI), s / (2 * EI)][derivative]
-    b = (k / (4 * EI)) ** 0.25
-    e = np.exp(-b * a)
-    c, sn = np.cos(b * a), np.sin(b * a)
-    return [b / (2 * k) * e * (c + sn), -s * b * b / k * e * sn,
-            -(b**3) / k * e * (c - sn), s * 2 * b**4 / k * e * c][derivative]
+        table = [lambda: a**3 / (12 * EI), lambda: s * a * a / (4 * EI), lambda: a / (2 * EI), lambda: s / (2 * EI)]
+    else:
+        b = (k / (4 * EI)) ** 0.25
+        e = np.exp(-b * a)
+        c, sn = np.cos(b * a), np.sin(b * a)
+        table = [lambda: b / (2 * k) * e * (c + sn), lambda: -s * b * b / k * e * sn,
+                 lambda: -(b**3) / k * e * (c - sn), lambda: s * 2 * b**4 / k * e * c]
+    out = [table[n]() for n in orders]
+    return out[0] if np.isscalar(derivative) else out
 
 
-def green(case: Case, x_load, x) -> np.ndarray:
+def green(case: Case, x_load, x, derivative: int = 0) -> np.ndarray:
     """Deflection (len(x_load), len(x)) at x (from the left end) under a unit downward force
-    at each x_load."""
+    at each x_load, or its ``derivative``-th derivative in x (Euler-Bernoulli and Rayleigh:
+    rotary inertia does not act statically)."""
     x_load = np.atleast_1d(np.asarray(x_load, float))
     x = np.atleast_1d(np.asarray(x, float))
-    if case.beam.theory == "timoshenko":  # rotary inertia does not act statically: Rayleigh is EB here
+    if case.beam.theory == "timoshenko":
+        if derivative:
+            raise CaseError("statics: the derivatives of a Timoshenko beam's static field are not available "
+                            "(its shear strain enters them); use fem")
         return theory_statics.green(case, x_load, x)
     p, seg, dg, u, lref = _node_solution(case, x_load)
-    return _evaluate(case, p, seg, dg, u, lref, x_load, x)
+    return _evaluate(case, p, seg, dg, u, lref, x_load, x, (derivative,))[0]
+
+
+def green_along_load(case: Case, x_load, x, derivatives) -> list[np.ndarray]:
+    """d^n G(x, s) / ds^n at s = x_load for each n of ``derivatives``: the static deflection's
+    derivatives with respect to the force's position, (len(x_load), len(x)) each. By Maxwell's
+    reciprocity G(x, s) = G(s, x), so they are the x-derivatives of the fields of unit forces
+    standing at the points x, read at the force positions: what a moving force's quasi-static
+    field gains per metre of travel (Euler-Bernoulli and Rayleigh beams)."""
+    if case.beam.theory == "timoshenko":
+        green(case, x[:1], x_load[:1], 1)  # its refusal
+    x, x_load = np.atleast_1d(np.asarray(x, float)), np.atleast_1d(np.asarray(x_load, float))
+    p, seg, dg, u, lref = _node_solution(case, x)
+    return [g.T for g in _evaluate(case, p, seg, dg, u, lref, x, x_load, tuple(derivatives))]
 
 
 def _node_solution(case: Case, x_load):
@@ -159,24 +181,41 @@ def _nodal_forces(case: Case, p, seg, dg, Fg, lref):
     return f
 
 
-def _evaluate(case: Case, p, seg, dg, u, lref, x_load, x):
-    """w at x from the node displacements u: each segment's homogeneous part in its exact
-    basis, plus the infinite-beam Green's function on the segment holding the load."""
+def _evaluate(case: Case, p, seg, dg, u, lref, x_load, x, derivatives=(0,)) -> list[np.ndarray]:
+    """w's x-derivatives of the orders ``derivatives`` (0: w itself) at x from the node
+    displacements u, one (len(x_load), len(x)) array each: each segment's homogeneous part in
+    its exact basis, plus the infinite-beam Green's function on the segment holding the load."""
     EI, edges = case.beam.EI, np.asarray(case.edges)
-    out = np.zeros((x_load.size, x.size))
+    out = [np.zeros((x_load.size, x.size)) for _ in derivatives]
     xseg = case.segments_at(x)
     for i, s in enumerate(case.foundation):
-        cols = np.flatnonzero(xseg == i)
-        if cols.size == 0:
+        cols = _as_slice(np.flatnonzero(xseg == i))
+        if cols is None:
             continue
         l = edges[i + 1] - edges[i]
         d = u[:, 2 * i:2 * i + 4] * np.array([1.0, l / lref, 1.0, l / lref])
         d = d - np.where((seg == i)[:, None], dg, 0.0)
         D, _ = segments.end_matrices(p[:, i])
         coef = np.linalg.solve(D[0], d.T).T  # (B, 4)
-        vals = segments.basis(p[:, i], np.clip((x[cols] - edges[i]) / l, 0.0, 1.0))[0]
-        out[:, cols] = coef @ vals
-        rows = np.flatnonzero(seg == i)
-        if rows.size:
-            out[np.ix_(rows, cols)] += infinite_green(EI, s.k, x[cols][None, :] - x_load[rows, None])
+        xi = np.clip((x[cols] - edges[i]) / l, 0.0, 1.0)
+        for field, n in zip(out, derivatives):
+            # the basis is in the local coordinate x / l: each x-derivative brings 1 / l
+            field[:, cols] = coef @ (segments.basis(p[:, i], xi, n)[0] / l**n)
+        rows = _as_slice(np.flatnonzero(seg == i))
+        if rows is not None:
+            near = infinite_green(EI, s.k, x[cols][None, :] - x_load[rows, None], derivatives)
+            block = (rows, cols) if isinstance(rows, slice) and isinstance(cols, slice) else \
+                np.ix_(np.arange(x_load.size)[rows], np.arange(x.size)[cols])
+            for field, part in zip(out, near):
+                field[block] += part
     return out
+
+
+def _as_slice(index: np.ndarray):
+    """A run of consecutive indices as a slice (a view, added to in place), any other set as
+    itself, none as None."""
+    if index.size == 0:
+        return None
+    if index[-1] - index[0] + 1 == index.size:
+        return slice(int(index[0]), int(index[-1]) + 1)
+    return index

@@ -202,6 +202,9 @@ class EnvelopeSolution:
     t_up: np.ndarray
     numerics: dict
     warnings: tuple[str, ...] = ()
+    # w's time derivatives, if the method gives them: {"velocity": (down, up, t_down, t_up),
+    # "acceleration": ...}, positive downward like w
+    rates: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -393,11 +396,15 @@ class Method:
             warnings.warn(text, ResolutionWarning, stacklevel=2)
         start, d = case.from_left(case.load_start), case.load.direction
         lead, lead_up = (start + d * v * np.asarray(t) for t in (sol.t_down, sol.t_up))
+        rates = {name: {"down": np.asarray(down, float), "up": np.asarray(up, float),
+                        "when_down": start + d * v * np.asarray(t_down), "when_up": start + d * v * np.asarray(t_up)}
+                 for name, (down, up, t_down, t_up) in sol.rates.items()}
         return EnvelopeResult(method=self.name, v=float(v), x=case.from_left(np.asarray(sol.x, float)),
                               down=np.asarray(sol.down, float), up=np.asarray(sol.up, float),
                               when_down=lead, when_up=lead_up, window=(first, last),
                               runtime_s=time.perf_counter() - t0, numerics=dict(sol.numerics),
-                              warnings=tuple(sol.warnings))
+                              warnings=tuple(sol.warnings), velocity=rates.get("velocity"),
+                              acceleration=rates.get("acceleration"))
 
     def _envelope(self, case: Case, v: float, options: dict, t_first: float, t_last: float,
                   prepared: "Prepared") -> EnvelopeSolution:

@@ -224,6 +224,18 @@ def envelope_sampling(per_period: int, method: str) -> tuple[str, ...]:
     return ()
 
 
+def envelope_rates(rates: bool, method: str) -> tuple[str, ...]:
+    """Velocity and acceleration envelopes carry no own error estimate yet: say so wherever they
+    are asked for. The acceleration converges slowly in the modes and the mesh (a force
+    entering a span rings every mode with an amplitude falling only like 1/j), and on case
+    study 2 at 300 km/h global modes and the FE differ by 38 % of its peak next to the entry."""
+    if not rates:
+        return ()
+    return (f"{method}: the velocity and acceleration envelopes carry no own error estimate, and the "
+            "acceleration converges slowly (in the modes, and in the mesh): compare runs at twice the modes or "
+            "half the elements before trusting its peaks",)
+
+
 # Fewest uniform sub-segments a staircase gives a graded segment per shortest wavelength
 # (a step of a quarter wavelength scatters that wave as a jump of its own).
 STAIRCASE_PER_WAVELENGTH = 4

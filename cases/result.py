@@ -59,6 +59,10 @@ def plain(d: dict) -> dict:
     return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in d.items()}
 
 
+# The quantities an envelope can follow, by time derivative of w (one name per concept).
+RATES = ("deflection", "velocity", "acceleration")
+
+
 @dataclass(frozen=True)
 class EnvelopeResult:
     """The largest downward and upward deflection at every point over a passage.
@@ -68,6 +72,9 @@ class EnvelopeResult:
     when_down, when_up : (n,) the leading axle's position (m from the first change, possibly
         beyond the beam) at which each point's maximum occurs.
     window : (first, last) leading-axle positions of the passage covered.
+    velocity, acceleration : None, or {down, up, when_down, when_up} like the deflection's, of
+        w's first and second time derivatives (m/s, m/s^2, positive downward like w), where the
+        method gives them.
     """
 
     method: str
@@ -81,22 +88,37 @@ class EnvelopeResult:
     runtime_s: float = 0.0
     numerics: dict = field(default_factory=dict)
     warnings: tuple[str, ...] = ()
+    velocity: dict | None = None
+    acceleration: dict | None = None
 
-    def peak(self, which: str = "down", mask=None) -> dict:
-        """The largest value of ``down`` or ``up`` (within ``mask``): value, x, leading axle."""
-        values = getattr(self, which)
+    def peak(self, which: str = "down", mask=None, quantity: str = "deflection") -> dict:
+        """The largest value of ``down`` or ``up`` (within ``mask``) of the deflection, or of
+        the ``velocity`` or ``acceleration``: value, x, leading axle."""
+        if quantity == "deflection":
+            values, when = getattr(self, which), getattr(self, "when_" + which)
+        else:
+            table = getattr(self, quantity)
+            if table is None:
+                raise ValueError(f"{self.method}: this envelope has no {quantity}")
+            values, when = table[which], table["when_" + which]
         idx = np.flatnonzero(np.ones(values.size, bool) if mask is None else mask)
         if idx.size == 0:
             return {"value": None, "x": None, "leading_axle": None}
         i = idx[np.argmax(values[idx])]
-        return {"value": float(values[i]), "x": float(self.x[i]),
-                "leading_axle": float(getattr(self, "when_" + which)[i])}
+        return {"value": float(values[i]), "x": float(self.x[i]), "leading_axle": float(when[i])}
 
     def to_json(self) -> dict:
-        return {"method": self.method, "v": float(self.v), "window": [float(w) for w in self.window],
-                "down": np.asarray(self.down, float).tolist(), "up": np.asarray(self.up, float).tolist(),
-                "when_down": np.asarray(self.when_down, float).tolist(),
-                "when_up": np.asarray(self.when_up, float).tolist(),
-                "peak_down": self.peak("down"), "peak_up": self.peak("up"),
-                "runtime_s": float(self.runtime_s), "numerics": plain(self.numerics),
-                "warnings": list(self.warnings)}
+        out = {"method": self.method, "v": float(self.v), "window": [float(w) for w in self.window],
+               "down": np.asarray(self.down, float).tolist(), "up": np.asarray(self.up, float).tolist(),
+               "when_down": np.asarray(self.when_down, float).tolist(),
+               "when_up": np.asarray(self.when_up, float).tolist(),
+               "peak_down": self.peak("down"), "peak_up": self.peak("up"),
+               "runtime_s": float(self.runtime_s), "numerics": plain(self.numerics),
+               "warnings": list(self.warnings)}
+        for quantity in ("velocity", "acceleration"):
+            table = getattr(self, quantity)
+            if table is not None:
+                out[quantity] = {**{k: np.asarray(v, float).tolist() for k, v in table.items()},
+                                 "peak_down": self.peak("down", quantity=quantity),
+                                 "peak_up": self.peak("up", quantity=quantity)}
+        return out

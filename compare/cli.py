@@ -314,6 +314,13 @@ def _run(args) -> int:
             print(f"{args.method}: envelope at v = {v:g} m/s over leading-axle positions "
                   f"{envelope.window[0]:g} .. {envelope.window[1]:g} m: max {which} {pk['value'] * 1e3:.3f} mm "
                   f"at x = {pk['x']:g} m (leading axle at {pk['leading_axle']:g} m)")
+        for quantity, unit in (("velocity", "m/s"), ("acceleration", "m/s^2")):
+            if getattr(envelope, quantity) is None:
+                continue
+            for which in ("down", "up"):
+                pk = envelope.peak(which, quantity=quantity)
+                print(f"{args.method}: {quantity} envelope: max {which} {pk['value']:.4g} {unit} at x = {pk['x']:g} m "
+                      f"(leading axle at {pk['leading_axle']:g} m)")
         print(f"{args.method}: envelope in {envelope.runtime_s:.2f} s")
     warned = list(dict.fromkeys([w for r in results for w in r.warnings] +
                                 list(envelope.warnings if envelope else ())))

@@ -32,12 +32,14 @@ beta = (1 - alpha)^2 / 4, gamma = 1/2 - alpha (the defaults), and for alpha = 0 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
 import scipy.sparse.linalg
 from scipy.linalg import lapack
+
+from cases.result import RATES
 
 from .assembly import System, to_banded
 from .observers import Energy, Envelope, Snapshots
@@ -57,6 +59,8 @@ class History:
     steps: int = 0
     beta: float = 0.25
     gamma: float = 0.5
+    # w's time derivatives' envelopes by name ("velocity", "acceleration"): (max, min, t_max, t_min)
+    rates: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -83,22 +87,24 @@ def hht_parameters(alpha: float, beta=None, gamma=None) -> tuple[float, float]:
 
 
 def integrate(sysm: System, load, dt: float, t_end: float, snapshot_times=(), beta=None, gamma=None,
-              alpha=0.0, energy: bool = False, initial=None, envelope_from: float | None = None) -> History:
+              alpha=0.0, energy: bool = False, initial=None, envelope_from: float | None = None,
+              rates: int = 0) -> History:
     """Integrate over [0, t_end] with step dt under the moving ``load``, from rest or from
     ``initial`` = (u, v) on the free DOFs: snapshots at ``snapshot_times``, the envelope of w
-    from ``envelope_from`` on (None: no envelope; its fields are then None), and
-    (``energy``) the discrete energy at every step."""
+    from ``envelope_from`` on (None: no envelope; its fields are then None) and of its first
+    ``rates`` time derivatives, and (``energy``) the discrete energy at every step."""
     beta, gamma = hht_parameters(alpha, beta, gamma)
     snaps = Snapshots(snapshot_times, sysm.K.shape[0])
     env = None if envelope_from is None else Envelope(sysm, envelope_from)
+    moving = [] if envelope_from is None else [Envelope(sysm, envelope_from, rate) for rate in range(1, rates + 1)]
     energies = Energy(sysm) if energy else None
-    observers = [o for o in (snaps, env, energies) if o is not None]
+    observers = [o for o in (snaps, env, energies) if o is not None] + moving
     steps = march(sysm, load, dt, t_end, observers, beta, gamma, alpha, initial)
     if not snaps.complete:
         raise RuntimeError(f"fem: snapshots after t = {steps * dt} s were not reached (a bug)")
     w_max, w_min, t_max, t_min = (None,) * 4 if env is None else env.nodal()
     return History(snaps.times, snaps.u, w_max, w_min, t_max, t_min, None if energies is None else energies.values(),
-                   steps, beta, gamma)
+                   steps, beta, gamma, {RATES[o.rate]: o.nodal() for o in moving})
 
 
 def march(sysm: System, load, dt: float, t_end: float, observers, beta: float, gamma: float,
@@ -123,9 +129,12 @@ def march(sysm: System, load, dt: float, t_end: float, observers, beta: float, g
     # initial acceleration: M a(0) = F(0) - K u(0) - C v(0) (zero on DOFs without inertia)
     residual = F_old[:n] if initial is None else F_old[:n] - K @ u - (0.0 if C is None else C @ v)
     acc = _initial_acceleration(M, residual)
+    accelerating = [obs for obs in observers if getattr(obs, "rate", 0) == 2]
     for obs in observers:
         if hasattr(obs, "start"):
             obs.start(u, v)
+    for obs in accelerating:
+        obs.accelerate(0.0, dt, acc)
     for step in range(steps):
         np.add.at(F_new, load_idx[step + 1], load_val[step + 1])
         F_new[n] = 0.0
@@ -146,6 +155,8 @@ def march(sysm: System, load, dt: float, t_end: float, observers, beta: float, g
         v_new = v + dt * ((1 - gamma) * acc + gamma * a_new)
         for obs in observers:
             obs.step((step + 1) * dt, dt, u, v, u_new, v_new)
+        for obs in accelerating:
+            obs.accelerate((step + 1) * dt, dt, a_new)
         u, v, acc = u_new, v_new, a_new
         F_old[load_idx[step]] = 0.0  # clear the four entries of the older vector, then swap
         F_old, F_new = F_new, F_old

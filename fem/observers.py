@@ -42,12 +42,15 @@ class Snapshots:
 
 class Envelope:
     """The running maximum and minimum of w at every node (mesh.x) over the steps that end at
-    or after ``after`` (s), and the step-end times at which they occur."""
+    or after ``after`` (s), and the step-end times at which they occur; with ``rate`` 1 or 2
+    those of w's velocity or acceleration (the march's own, at the step ends), which the march
+    hands to :meth:`accelerate` for rate 2."""
 
-    def __init__(self, sysm: System, after: float = 0.0):
+    def __init__(self, sysm: System, after: float = 0.0, rate: int = 0):
         self.observe = sysm.observe
         self.n_nodes = sysm.mesh.x.size
         self.after = after
+        self.rate = rate
         if self.observe is None:  # Hermite: w is a DOF at every node
             self.wdofs = np.flatnonzero(sysm.free % 2 == 0)
             self.node_of = sysm.free[self.wdofs] // 2
@@ -60,12 +63,17 @@ class Envelope:
 
     def start(self, u, v):
         """The initial state counts when the window opens at t = 0."""
-        if self.after <= 0.0:
-            self._record(0.0, u)
+        if self.after <= 0.0 and self.rate < 2:
+            self._record(0.0, (u, v)[self.rate])
 
     def step(self, t1, dt, u, v, u_new, v_new):
+        if self.rate < 2 and t1 >= self.after - SNAPSHOT_SLACK * dt:
+            self._record(t1, (u_new, v_new)[self.rate])
+
+    def accelerate(self, t1, dt, a_new):
+        """The acceleration at the step's end t1 (t1 = 0: the initial one)."""
         if t1 >= self.after - SNAPSHOT_SLACK * dt:
-            self._record(t1, u_new)
+            self._record(t1, a_new)
 
     def _record(self, t, u):
         w_now = u[self.wdofs] if self.observe is None else self.observe @ u

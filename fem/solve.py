@@ -79,6 +79,8 @@ OPTIONS = (
            minimum=0.5),
     Option("alpha", "float", 0.0, "HHT alpha (0: average acceleration)", minimum=ALPHA_RANGE[0],
            maximum=ALPHA_RANGE[1]),
+    Option("rates", "bool", False, "envelopes: also the velocity and acceleration envelopes (the march's own "
+           "at the step ends)"),
     Option("estimate", "bool", True, "own error estimate: the same run at 2 dt and on meshes of 2 h and 4 h "
            "(costs about 1.25 runs)"),
     Option("integrator", "choice", None, "time integration: newmark (Newmark / HHT) or gauss-legendre "
@@ -412,11 +414,13 @@ class FiniteElements(Method):
     def _envelope(self, case, v, options, t_first, t_last, prepared):
         s = setup(case, v, options, prepared)
         hist = integrate(s.system, s.moving_load(case, v), s.dt, t_last, (), beta=s.beta, gamma=s.gamma,
-                         alpha=s.options["alpha"], initial=initial_state(s, case, v), envelope_from=t_first)
+                         alpha=s.options["alpha"], initial=initial_state(s, case, v), envelope_from=t_first,
+                         rates=2 if s.options["rates"] else 0)
         warned = resolution.element_size(case, v, float(s.mesh.h.max()), METHOD) + \
-            resolution.time_step(case, v, s.dt, METHOD)
+            resolution.time_step(case, v, s.dt, METHOD) + resolution.envelope_rates(s.options["rates"], METHOD)
+        rates = {name: (w_max, -w_min, t_max, t_min) for name, (w_max, w_min, t_max, t_min) in hist.rates.items()}
         return EnvelopeSolution(x=s.mesh.x, down=hist.w_max, up=-hist.w_min, t_down=hist.t_max, t_up=hist.t_min,
-                                warnings=warned,
+                                warnings=warned, rates=rates,
                                 numerics={"element_size": float(s.mesh.h.max()), "dt": s.dt, "steps": hist.steps,
                                           "element": s.options["element"],
                                           "axles": len(case.load.axle_set)})
