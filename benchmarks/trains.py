@@ -11,6 +11,7 @@ import math
 import sys
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
@@ -33,11 +34,15 @@ def main():
     for v in (83.333, 138.889):
         t1, e1 = best_of(lambda: gm.envelope(case, v, GRID))
         t50, e50 = best_of(lambda: gm.envelope(a1, v, GRID))
+        with warnings.catch_warnings():  # the rates warn that they carry no own estimate
+            warnings.simplefilter("ignore", cases.ResolutionWarning)
+            t_rates, _ = best_of(lambda: gm.envelope(a1, v, {**GRID, "rates": True}), repeat=1)
         step = e50.numerics["travel_step"]
         phases = len(envelope.phases([a.offset for a in a1.load.axles], v, 0.0, step / v))
         print(f"v = {v:g} m/s: one axle {t1:.2f} s, HSLM-A1 (50 axles) {t50:.2f} s, ratio {t50 / t1:.2f}; "
-              f"travel step {step:.4g} m, {phases} phases; A1 max down {1e3 * e50.peak('down')['value']:.3f} mm")
-        # the sampling error: the same envelope at 64 samples a period (the default is 12)
+              f"travel step {step:.4g} m, {phases} phases; A1 max down {1e3 * e50.peak('down')['value']:.3f} mm; "
+              f"with velocity and acceleration {t_rates:.2f} s")
+        # the sampling error: the same envelope at 64 samples a period (the default is 24)
         ms = global_modes.damped_modes(a1, global_modes.default_modes(a1, v)).modes
         x = np.linspace(0.0, a1.length, GRID["points"])
         t_last = (a1.length + cases.train.length(a1.load.axles)) / v

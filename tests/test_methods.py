@@ -96,14 +96,17 @@ def test_contract_same_shapes_positions_units_and_agreement_with_global_modes(na
 # Two speeds on one preparation: it must hold nothing that depends on the speed (the default
 # modes of global modes differ between them, so the second is a truncation of the first).
 PREPARED_SPEEDS = (150.0, 110.0)
+# The identity needs no long beam: 2 x 40 m (and its even twin for Section 2)
+SHORT = {False: make_case([(40.0, 20e6), (40.0, 40e6)], v=150.0, damping={"c": C}),
+         True: make_case([(40.0, 20e6), (40.0, 20e6)], v=150.0, damping={"c": C})}
 
 
 @pytest.mark.parametrize("name", list(AGREEMENT))
 def test_a_prepared_solver_equals_the_one_call_solve_exactly_at_two_speeds_on_one_preparation(name):
-    case = contract_case(name)
     m = methods.get(name)
-    options = {"element_size": 1.0, "estimate": False} if name == "fem" else {}
-    positions = POSITIONS.get(name, DEFAULT_POSITIONS)
+    case = SHORT[m.applicable(SHORT[False], 150.0) is not None]
+    options = {"element_size": 0.5, "estimate": False} if name == "fem" else {}
+    positions = (-10.0, 3.0)
     ready = m.prepare(case, options)
     for v in PREPARED_SPEEDS:
         prepared = ready.run(v, positions)
