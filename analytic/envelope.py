@@ -173,13 +173,15 @@ def unit_coordinates(modes: modal.ModeSet, unit: Case, v: float, dt: float, phi:
     q'' = phi_j(s(t)) - 2 a q' - omega^2 q while the unit force is on the beam.
     """
     own = phi + dt * np.arange(m_lo, m_hi + 1)
+    velocity = rates >= 1  # q' costs as much as q: only when asked
     if unit.load.entry == "steady":
-        q, dq = modal.coordinates(modes, unit, v, own, velocity=True)
+        got = modal.coordinates(modes, unit, v, own, velocity=velocity)
     elif phi == 0.0:
-        q, dq = modal.coordinates_on_grid(modes, unit, v, dt, m_hi, velocity=True, first=m_lo)
+        got = modal.coordinates_on_grid(modes, unit, v, dt, m_hi, velocity=velocity, first=m_lo)
     else:
-        q, dq = modal.coordinates_on_grid(modes, unit, v, dt, m_hi + 1, t_start=dt - phi, velocity=True,
-                                          first=m_lo + 1)
+        got = modal.coordinates_on_grid(modes, unit, v, dt, m_hi + 1, t_start=dt - phi, velocity=velocity,
+                                        first=m_lo + 1)
+    q, dq = got if velocity else (got, None)
     out = [q, dq][:rates + 1]
     if rates >= 2:
         force = np.zeros_like(q)
