@@ -54,11 +54,15 @@ TIME_BLOCK = 512
 OFFSET_RESOLUTION = 1e-6
 
 
-def travel_step(case: Case, v: float, per_period: int | None = None) -> float:
+def travel_step(case: Case, v: float, per_period: int | None = None, frequency: float | None = None) -> float:
     """Load travel between envelope samples, m: the resolution bounds, made commensurate with
-    the train's offsets (:func:`commensurate_step`) so that few phases arise."""
+    the train's offsets (:func:`commensurate_step`) so that few phases arise. ``frequency``
+    (rad/s) is the one sampled ``per_period`` times a period: by default the free wave's; a
+    series cut at a frequency (a bridge's modes up to a cutoff) samples the highest it keeps,
+    which on a span without foundation lies far above the free wave at the load's speed."""
+    omega = free_wave_frequency(case, v) if frequency is None else frequency
     bound = min(ENVELOPE_STEP, 2.0 * math.pi / load_wavenumber(case, v) / SAMPLES_PER_WAVELENGTH,
-                v * 2.0 * math.pi / free_wave_frequency(case, v) / (per_period or SAMPLES_PER_PERIOD))
+                v * 2.0 * math.pi / omega / (per_period or SAMPLES_PER_PERIOD))
     return commensurate_step([a.offset for a in case.load.axle_set], bound)
 
 
@@ -285,11 +289,12 @@ def refined_extremes(w: np.ndarray, own: np.ndarray, window=(-np.inf, np.inf)):
     return value, where
 
 
-def sampling(case: Case, v: float, t_first: float, t_last: float, per_period: int | None = None):
-    """(travel step, samples) of an envelope over t_first .. t_last. The time step stays
-    step / v (commensurate with the offsets); two samples past t_last serve the quartic of the
-    last ones, and the refinement stops at t_last."""
-    step = travel_step(case, v, per_period)
+def sampling(case: Case, v: float, t_first: float, t_last: float, per_period: int | None = None,
+             frequency: float | None = None):
+    """(travel step, samples) of an envelope over t_first .. t_last (``frequency`` as for
+    :func:`travel_step`). The time step stays step / v (commensurate with the offsets); two
+    samples past t_last serve the quartic of the last ones, and the refinement stops at t_last."""
+    step = travel_step(case, v, per_period, frequency)
     return step, int(math.ceil((t_last - t_first) / (step / v) - 1e-9)) + 3
 
 
@@ -302,14 +307,15 @@ def size(samples: int, modes: int, step: float, per_period: int | None = None) -
 
 def envelope(modes: modal.ModeSet, case: Case, v: float, x, t_first: float, t_last: float,
              static: bool = True, per_period: int | None = None, phi=None, cache: dict | None = None,
-             rates: int = 0):
+             rates: int = 0, frequency: float | None = None):
     """(down, up, t_down, t_up, step) of w over t_first .. t_last at the points x; with
     ``rates`` (1 or 2) a sixth item: {"velocity": (down, up, t_down, t_up)[, "acceleration":
     ...]} of w's time derivatives, positive downward like w.
 
-    ``per_period`` samples a free-wave period (default SAMPLES_PER_PERIOD); ``phi`` are the
-    shapes at x, if the caller has them; ``cache`` as for :func:`train_series`."""
-    step, samples = sampling(case, v, t_first, t_last, per_period)
+    ``per_period`` samples a free-wave period (default SAMPLES_PER_PERIOD; of ``frequency``
+    instead, if given: :func:`travel_step`); ``phi`` are the shapes at x, if the caller has them;
+    ``cache`` as for :func:`train_series`."""
+    step, samples = sampling(case, v, t_first, t_last, per_period, frequency)
     size(samples * (rates + 1), modes.count, step, per_period)
     dt = step / v
     series = train_series(modes, case, v, x, t_first, dt, samples, static, cache, rates)

@@ -33,7 +33,7 @@ from cases import Case, CaseError, EnvelopeSolution, Method, NotApplicable, Opti
 from cases.method import VEHICLE_OPTIONS
 from cases.vehicle import passage_time
 from cases import default_modes as modes_rule
-from cases.model import THEORIES
+from cases.model import THEORIES, free_wave_frequency
 
 from . import assembly, envelope, modal, segments, staircase, theory_modes, vehicle_modes
 from .options import MODES_DOC, POINTS, STATIC_CORRECTION
@@ -374,6 +374,48 @@ def damped_modes(case: Case, modes: int) -> Modes:
     return replace(found, modes=replace(found.modes, a=a))
 
 
+def modes_below(case: Case, omega: float) -> int:
+    """How many modes lie below omega (rad/s): the Wittrick-Williams count at that frequency,
+    no mode found (a graded case counts on its staircase)."""
+    stepped = staircase.staircase(case, staircase.default_steps(case, case.load.v if case.load else 0.0)) \
+        if case.graded else case
+    beam = _Beam(stepped) if _euler(stepped) else theory_modes.Beam(stepped)
+    return int(beam.count([stepped.beam.mu * omega**2 - beam.kmin])[0])
+
+
+def mode_count(case: Case, v: float, options: dict, default: int | None = None) -> int:
+    """The modes a run keeps: ``modes``, or those up to ``frequency_cutoff`` Hz (the EN 1991-2
+    practice for bridges: max(30 Hz, 1.5 n0, n3)), or the default (``default``, else
+    :func:`default_modes`); a cutoff below the first mode, or both settings, refused."""
+    cutoff = options.get("frequency_cutoff")
+    if cutoff is None:
+        return options["modes"] or default or default_modes(case, v)
+    if options["modes"] is not None:
+        raise CaseError(f"numerics.{METHOD}.frequency_cutoff: keeps the modes up to {cutoff:g} Hz, so modes "
+                        f"cannot be set too (modes = {options['modes']}); set one of them")
+    count = modes_below(case, 2.0 * np.pi * cutoff)
+    if count == 0:
+        n0 = find(case, 1, with_shapes=False).omega[0] / (2.0 * np.pi) if not case.graded else float("nan")
+        raise CaseError(f"numerics.{METHOD}.frequency_cutoff: {cutoff:g} Hz lies below the first mode "
+                        f"(n0 = {n0:.4g} Hz): no mode would be kept")
+    return count
+
+
+def sampled_frequency(case: Case, v: float, options: dict) -> float | None:
+    """The frequency (rad/s) an envelope samples ``period_samples`` times a period: the free
+    wave's (None), or with a frequency cutoff the higher of it and the cutoff (the highest the
+    kept modes carry: a bridge's free vibration, far above the free wave at the load's speed)."""
+    cutoff = options.get("frequency_cutoff")
+    if cutoff is None:
+        return None
+    return max(free_wave_frequency(case, v), 2.0 * np.pi * cutoff)
+
+
+def _cutoff(options: dict) -> dict:
+    """The frequency cutoff for a result's numerics, if one was set."""
+    return {} if options.get("frequency_cutoff") is None else {"frequency_cutoff": options["frequency_cutoff"]}
+
+
 def kept_modes(prepared, case: Case, modes: int) -> Modes:
     """damped_modes(case, modes), kept in the preparation (:class:`cases.method.Prepared`):
     found once for the most modes asked so far, fewer being its truncation. Keyed by what the
@@ -399,6 +441,9 @@ class GlobalModes(Method):
     options = (Option("modes", "int", None, MODES_DOC.format(factor=MODE_FACTOR) + f"; under a vehicle "
                       f"{vehicle_modes.VEHICLE_MODE_FACTOR} times that", minimum=1), POINTS,
                STATIC_CORRECTION,
+               Option("frequency_cutoff", "float", None, "keep the modes up to this frequency, Hz, as EN 1991-2 "
+                      "does for bridges (max(30 Hz, 1.5 n0, n3)); the count kept is reported as modes (default: the "
+                      "modes option's rule; refused below the first mode or beside modes)", positive=True),
                Option("rates", "bool", False, "envelopes: also the velocity and acceleration envelopes (the "
                       "modal coordinates' derivatives and the static correction's, v dR/ds and v^2 d^2R/ds^2; "
                       "twice the envelope's cost)"),
@@ -432,7 +477,7 @@ class GlobalModes(Method):
     def _solve(self, case, run, options, times, prepared):
         if case.load.vehicle is not None:
             return self._solve_vehicle(case, run, options, times, prepared)
-        count = options["modes"] or default_modes(case, run.v)
+        count = mode_count(case, run.v, options)
         x = np.linspace(0.0, case.length, options["points"])
         static = options["static_correction"]
 
@@ -444,13 +489,13 @@ class GlobalModes(Method):
         (w, error, below), numerics, warnings = self._graded(case, run.v, options, solve)
         peak = np.abs(w).max() if w.size else 0.0
         return Solution(x=x, w=w, convergence=float(np.abs(error).max() / peak) if peak > 0 else 0.0, error=error,
-                        numerics={"modes": count, "points": options["points"], "static_correction": static,
+                        numerics={"modes": count, **_cutoff(options), "points": options["points"], "static_correction": static,
                                   "n_below_kmax": below, **numerics},
                         warnings=resolution.modes(case, run.v, count, case.length, METHOD) + warnings)
 
     def _solve_vehicle(self, case, run, options, times, prepared):
         default = vehicle_modes.default_count(case, default_modes(case, run.v))
-        count = options["modes"] or default
+        count = mode_count(case, run.v, options, default)
         fewer = (f"{METHOD}: {count} modes under a vehicle, fewer than its default {default} "
                  f"({vehicle_modes.VEHICLE_MODE_FACTOR} x the constant force's): the contact force converges "
                  "in the modes like N^-2.5 and may be off by percents of its range",) if count < default else ()
@@ -463,7 +508,7 @@ class GlobalModes(Method):
         w, trace, estimate, numerics = vehicle_modes.run(found.modes, case, run.v, x, times, steps,
                                                          options["sample"], options["richardson"])
         return Solution(x=x, w=w, convergence=estimate, vehicle=trace,
-                        numerics={"modes": count, "points": options["points"], "static_correction": True,
+                        numerics={"modes": count, **_cutoff(options), "points": options["points"], "static_correction": True,
                                   "n_below_kmax": found.n_below_kmax, "sample": options["sample"], **numerics},
                         warnings=resolution.modes(case, run.v, count, case.length, METHOD) + fewer +
                         resolution.time_step(case, run.v, numerics["dt"], METHOD) +
@@ -472,8 +517,9 @@ class GlobalModes(Method):
                          if "force_change" in numerics else ()))
 
     def _envelope(self, case, v, options, t_first, t_last, prepared):
-        count = options["modes"] or default_modes(case, v)
-        step, samples = envelope.sampling(case, v, t_first, t_last, options["period_samples"])
+        count = mode_count(case, v, options)
+        frequency = sampled_frequency(case, v, options)
+        step, samples = envelope.sampling(case, v, t_first, t_last, options["period_samples"], frequency)
         envelope.size(samples, count, step, options["period_samples"])  # before any mode is found
         x = np.linspace(0.0, case.length, options["points"])
         static = options["static_correction"]
@@ -484,13 +530,14 @@ class GlobalModes(Method):
         def solve(stepped):
             ms = kept_modes(prepared, stepped, count).modes
             down, up, t_down, t_up, travel, *more = envelope.envelope(
-                ms, stepped, v, x, t_first, t_last, static, per_period=options["period_samples"], rates=rates)
+                ms, stepped, v, x, t_first, t_last, static, per_period=options["period_samples"], rates=rates,
+                frequency=frequency)
             step.append(travel)
             return down, up, t_down, t_up, (more[0] if more else {})
 
         (down, up, t_down, t_up, found), numerics, warnings = self._graded(case, v, options, solve, envelopes=True)
         return EnvelopeSolution(x=x, down=down, up=up, t_down=t_down, t_up=t_up, rates=found,
-                                numerics={"modes": count, "points": options["points"], "static_correction": static,
+                                numerics={"modes": count, **_cutoff(options), "points": options["points"], "static_correction": static,
                                           "travel_step": step[0], "period_samples": options["period_samples"],
                                           "axles": len(case.load.axle_set), **numerics},
                                 warnings=resolution.modes(case, v, count, case.length, METHOD) +

@@ -9,7 +9,7 @@ import pytest
 import cases
 from analytic import envelope, global_modes, modal, statics
 
-# A 20 m concrete span without foundation (n0 = 4.4 Hz), a force at 50 m/s
+# A 20 m concrete span without foundation (n0 = pi / (2 L^2) sqrt(EI / mu) = 5.02 Hz), a force at 50 m/s
 SPAN, E, I, MU = 20.0, 35e9, 0.7, 15000.0
 V = 50.0
 MODES = 12
@@ -170,3 +170,49 @@ def test_the_run_prints_and_writes_the_velocity_and_acceleration_envelopes_and_w
     for quantity in ("velocity", "acceleration"):
         assert len(env[quantity]["down"]) == 401
         assert env[quantity]["peak_down"]["value"] == max(env[quantity]["down"])
+
+
+def test_a_frequency_cutoff_keeps_the_modes_below_it_as_the_pinned_span_s_closed_form_counts_them():
+    from compare import methods
+    case = span_case()
+    # n_j = j^2 pi / (2 L^2) sqrt(EI / mu) on a pinned span
+    n = [j * j * math.pi / (2 * SPAN**2) * math.sqrt(E * I / MU) for j in range(1, 40)]
+    for cutoff in (30.0, 1.5 * n[0], 0.5 * (n[2] + n[3]), 200.0):
+        r = methods.solve(case, "global-modes", v=V, positions=[0.0], points=21, frequency_cutoff=cutoff)
+        assert r.numerics["modes"] == sum(f <= cutoff for f in n)
+        assert r.numerics["frequency_cutoff"] == cutoff
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["--frequency-cutoff", "3"], "frequency_cutoff: 3 Hz lies below the first mode "
+                                  f"(n0 = {math.pi / (2 * SPAN**2) * math.sqrt(E * I / MU):.4g} Hz)"),
+    (["--frequency-cutoff", "30", "--modes", "10"], "modes cannot be set too"),
+    (["--frequency-cutoff", "-5"], "numerics.global-modes.frequency_cutoff: must be a positive number"),
+])
+def test_a_bad_frequency_cutoff_is_one_line_and_exit_2(argv, needle, tmp_path, capsys):
+    from compare.cli import main
+    from helpers import to_toml
+    path = tmp_path / "span.toml"
+    path.write_text(to_toml({"beam": {"E": E, "I": I, "mu": MU}, "foundation": [{"length": SPAN, "k": 0.0}],
+                             "supports": {"left": "pinned", "right": "pinned"}, "load": {"P": 1.0, "v": V}}))
+    assert main(["run", str(path), "--method", "global-modes", "--positions", "0", *argv]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1
+
+
+def test_with_a_cutoff_the_envelope_samples_the_highest_kept_mode_and_resolves_its_acceleration():
+    from compare import methods
+    case = span_case()
+    cutoff = 200.0  # modes 1..6 (n_6 = 181 Hz): 24 samples a period of 200 Hz, not the 0.1 m cap
+    with pytest.warns(cases.ResolutionWarning):
+        e = methods.envelope(case, "global-modes", V, {"frequency_cutoff": cutoff, "rates": True,
+                                                       "static_correction": False, "points": 41})
+    assert e.numerics["modes"] == 6
+    assert e.numerics["travel_step"] <= V / (envelope.SAMPLES_PER_PERIOD * cutoff) * (1 + 1e-12)
+    x = case.to_left(e.x)
+    t = np.linspace(0.0, SPAN / V, 40001)  # the force on the span: the envelope's window
+    truth = fryba_rates(x, t, 6)
+    for rate, name in ((0, None), (2, "acceleration")):
+        down = truth[rate].max(axis=0)
+        ours = e.down if name is None else e.acceleration["down"]
+        assert np.abs(ours - down).max() <= 1e-3 * np.abs(down).max(), name
