@@ -134,7 +134,9 @@ def posting_square(item, post):
     return item * item
 
 
-def refusing(item, post):
-    """A worker that refuses its item as bad input."""
+def refusing_odd(item, post):
+    """A worker that refuses an odd item as bad input and returns an even one."""
     from cases import CaseError
-    raise CaseError(f"item: refused {item}")
+    if item % 2:
+        raise CaseError(f"item: refused {item}")
+    return item

@@ -106,9 +106,9 @@ def test_work_in_processes_returns_in_order_and_counts_every_posted_step():
 
 def test_a_worker_s_bad_input_is_raised_in_the_parent_as_itself():
     from compare.sweep.execute import in_processes
-    from helpers import refusing
-    with pytest.raises(cases.CaseError, match="item: refused 2"):
-        in_processes(refusing, [2, 5], 2)
+    from helpers import refusing_odd
+    with pytest.raises(cases.CaseError, match="item: refused 5"):  # the only refused one
+        in_processes(refusing_odd, [2, 5, 4], 2)
 
 
 def test_report_workers_below_one_are_refused(capsys):
