@@ -317,6 +317,10 @@ def envelope(modes: modal.ModeSet, case: Case, v: float, x, t_first: float, t_la
     ``cache`` as for :func:`train_series`."""
     step, samples = sampling(case, v, t_first, t_last, per_period, frequency)
     size(samples * (rates + 1), modes.count, step, per_period)
+    if static:  # the rows of G (and of its rates) along the beam at every travel step, per point
+        budget.require_array((int(case.length / step) + 2, np.size(x), rates + 1), "points",
+                             f"the static correction's rows at {int(case.length / step) + 2} load positions "
+                             f"(every {step:.3g} m) for {np.size(x)} points")
     dt = step / v
     series = train_series(modes, case, v, x, t_first, dt, samples, static, cache, rates)
     phi = modes.shapes(x) if phi is None else phi

@@ -216,3 +216,12 @@ def test_with_a_cutoff_the_envelope_samples_the_highest_kept_mode_and_resolves_i
         down = truth[rate].max(axis=0)
         ours = e.down if name is None else e.acceleration["down"]
         assert np.abs(ours - down).max() <= 1e-3 * np.abs(down).max(), name
+
+
+def test_the_static_rows_of_an_envelope_are_sized_against_the_budget_before_they_are_made(monkeypatch):
+    from cases import budget
+    from compare import methods
+    # 6244 samples x 50 modes (2.4 MiB) fit 10 MiB; 6252 positions x 2001 points of G (100 MB) do not
+    monkeypatch.setenv(budget.BUDGET_ENV, "10M")
+    with pytest.raises(cases.CaseError, match="static correction's rows"):
+        methods.get("global-modes").envelope(cases.load("case_study_2"), 100.0, {"points": 2001, "modes": 50})
