@@ -29,8 +29,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from cases import Case, CaseError, EnvelopeSolution, Method, Option, Solution, budget, resolution
-from cases.method import VEHICLE_OPTIONS, delayed_weights
+from cases import Case, CaseError, EnvelopeSolution, Method, NotApplicable, Option, Solution, budget, resolution
+from cases.method import VEHICLE_OPTIONS, delayed_weights, unit_case
 from cases.vehicle import passage_time
 from cases import default_modes as modes_rule
 from cases.model import THEORIES, free_wave_frequency
@@ -57,6 +57,12 @@ class Modes:
     excess: np.ndarray | None = None  # t = mu omega^2 - k_min, N/m^2
     translational: np.ndarray | None = None  # share of each unit modal mass in mu w^2 (None: all of it)
     branch: np.ndarray | None = None  # "bending" or "shear" per mode (Timoshenko; None: all bending)
+    staircase: int | None = None  # a graded case's: the sub-segments per graded segment they are of
+
+    @property
+    def branches(self) -> np.ndarray:
+        """"bending" or "shear" for each mode (all bending but on a Timoshenko beam's shear branch)."""
+        return np.full(self.omega.size, "bending") if self.branch is None else self.branch
 
     def truncated(self, n: int) -> "Modes":
         """The first n of these modes: the same numbers as finding n (each mode is its own root
@@ -376,11 +382,14 @@ def damped_modes(case: Case, modes: int) -> Modes:
     return replace(found, modes=replace(found.modes, a=a))
 
 
+def _default_staircase(case: Case) -> int | None:
+    """A graded case's default sub-segments at its load's speed (0 without a load); None if uniform."""
+    return staircase.default_steps(case, case.load.v if case.load else 0.0) if case.graded else None
+
+
 def _stepped(case: Case) -> Case:
     """The case, or a graded case's default staircase at its load's speed (0 without a load)."""
-    if not case.graded:
-        return case
-    return staircase.staircase(case, staircase.default_steps(case, case.load.v if case.load else 0.0))
+    return case if not case.graded else staircase.staircase(case, _default_staircase(case))
 
 
 def modes_below(case: Case, omega: float) -> int:
@@ -391,13 +400,27 @@ def modes_below(case: Case, omega: float) -> int:
     return int(beam.count([stepped.beam.mu * omega**2 - beam.kmin])[0])
 
 
+def resolved_speed(v: float, options: dict) -> float:
+    """The speed the default numerics are resolved at: ``resolve_at`` if set (a sweep's fastest,
+    so that all its speeds share one set of modes and one staircase), else the run's own."""
+    return options.get("resolve_at") or v
+
+
+def staircase_steps(case: Case, v: float, options: dict) -> int:
+    """The sub-segments per graded segment: ``staircase``, or ``staircase_density`` per shortest
+    load wavelength at the resolved speed (:func:`analytic.staircase.default_steps`)."""
+    return options["staircase"] or staircase.default_steps(case, resolved_speed(v, options),
+                                                           options["staircase_density"])
+
+
 def mode_count(case: Case, v: float, options: dict, default: int | None = None) -> int:
     """The modes a run keeps: ``modes``, or those up to ``frequency_cutoff`` Hz (the EN 1991-2
     practice for bridges: max(30 Hz, 1.5 n0, n3)), or the default (``default``, else
-    :func:`default_modes`); a cutoff below the first mode, or both settings, refused."""
+    :func:`default_modes` at the resolved speed); a cutoff below the first mode, or both
+    settings, refused."""
     cutoff = options.get("frequency_cutoff")
     if cutoff is None:
-        return options["modes"] or default or default_modes(case, v)
+        return options["modes"] or default or default_modes(case, resolved_speed(v, options))
     if options["modes"] is not None:
         raise CaseError(f"numerics.{METHOD}.frequency_cutoff: keeps the modes up to {cutoff:g} Hz, so modes "
                         f"cannot be set too (modes = {options['modes']}); set one of them")
@@ -459,6 +482,33 @@ def kept_modes(prepared, case: Case, modes: int) -> Modes:
     return have if have.omega.size == modes else have.truncated(modes)
 
 
+def kept_shapes(prepared, case: Case, modes: modal.ModeSet, x: np.ndarray) -> np.ndarray:
+    """modes.shapes(x), kept in the preparation by the points and what the modes depend on:
+    found once for the most modes asked, fewer being its first rows (each row is its own
+    mode's, so the numbers are those of a fresh call)."""
+    key = ("shapes", case.beam, case.foundation, case.supports, case.damping, x.tobytes())
+    have = prepared.stored(key)
+    if have is None or have.shape[0] < modes.count:
+        have = modes.shapes(x)
+        prepared.replace_kept(key, have)
+    return have[:modes.count]
+
+
+def unit_solves(prepared, stepped: Case, count: int, case: Case, v: float) -> dict:
+    """The unit axle's modal coordinates by phase at speed v (the ``cache`` of
+    :func:`analytic.envelope.train_series`), kept for the latest speed only: the trains of
+    one speed share them (a sweep's trains share phases), and a new speed starts afresh, so
+    memory holds one speed's. Keyed by the modes (their case and count) and the unit axle's path."""
+    unit = unit_case(case).load
+    key = ("unit solves", stepped.beam, stepped.foundation, stepped.supports, stepped.damping, count,
+           unit.start, unit.direction, unit.entry)
+    have = prepared.stored(key)
+    if have is None or have[0] != v:
+        have = (v, {})
+        prepared.replace_kept(key, have)
+    return have[1]
+
+
 class GlobalModes(Method):
     """Section 3.1: the exact global modes of the whole multi-segment beam.
 
@@ -500,8 +550,14 @@ class GlobalModes(Method):
                       "period 2 pi / omega_c (HSLM-A1 on case study 2: 12 leave 2e-3 of the peak, 24 leave 2e-4)",
                       minimum=4),
                Option("staircase", "int", None, "uniform sub-segments per graded segment (default: "
-                      f"{staircase.STEPS_PER_WAVELENGTH} per shortest load wavelength over the longest, at least "
+                      "staircase_density per shortest load wavelength over the longest, at least "
                       f"{staircase.MIN_STEPS}, even)", minimum=2),
+               Option("staircase_density", "float", staircase.STEPS_PER_WAVELENGTH, "the default staircase's "
+                      "sub-segments per shortest load wavelength (with Richardson, 4 leave ~1e-3 of the peak "
+                      "on a 20 m wedge, 8 ~1e-4)", positive=True),
+               Option("resolve_at", "float", None, "resolve the default modes and staircase at this speed, m/s, "
+                      "instead of each run's (a sweep's fastest: every speed then shares one preparation)",
+                      positive=True),
                Option("richardson", "bool", True, "extrapolate a graded segment's staircase from its count and "
                       "half of it (removes the O(count^-2) error), a vehicle run from its steps and half of them "
                       "(removes the held contact force's O(dt) error)"),
@@ -509,6 +565,7 @@ class GlobalModes(Method):
                       "of steps of at most 0.03 / omega, omega the larger of the wheel's and the free wave's "
                       "frequency)", positive=True)) + VEHICLE_OPTIONS
     vehicles = True  # coupled to the modes, the contact force held over each step (analytic.vehicle_modes)
+    traces = True  # w at any points and times (a single constant force)
 
     def _applicability(self, case, v, options=None):
         if case.load.vehicle is not None and case.graded:
@@ -552,7 +609,7 @@ class GlobalModes(Method):
         return replace(sol, numerics={**sol.numerics, "axles": len(case.load.axle_set), "unit_times": int(unique.size)})
 
     def _solve_vehicle(self, case, run, options, times, prepared):
-        default = vehicle_modes.default_count(case, default_modes(case, run.v))
+        default = vehicle_modes.default_count(case, default_modes(case, resolved_speed(run.v, options)))
         count = mode_count(case, run.v, options, default)
         fewer = (f"{METHOD}: {count} modes under a vehicle, fewer than its default {default} "
                  f"({vehicle_modes.VEHICLE_MODE_FACTOR} x the constant force's): the contact force converges "
@@ -574,12 +631,12 @@ class GlobalModes(Method):
                                                          numerics["force_change_exclude"], METHOD)
                          if "force_change" in numerics else ()))
 
-    def _envelope(self, case, v, options, t_first, t_last, prepared):
+    def _envelope(self, case, v, options, t_first, t_last, prepared, x=None):
         count = mode_count(case, v, options)
         frequency = sampled_frequency(case, v, options)
         step, samples = envelope.sampling(case, v, t_first, t_last, options["period_samples"], frequency)
         envelope.size(samples, count, step, options["period_samples"])  # before any mode is found
-        x = np.linspace(0.0, case.length, options["points"])
+        x = np.linspace(0.0, case.length, options["points"]) if x is None else x
         static = options["static_correction"]
         step = []
 
@@ -592,11 +649,14 @@ class GlobalModes(Method):
 
         def solve(stepped):
             ms = kept_modes(prepared, stepped, count).modes
+            phi = kept_shapes(prepared, stepped, ms, x)
+            shared = unit_solves(prepared, stepped, ms.count, case, v) if case.load.is_train else None
             out = []
             for n in levels:
                 down, up, t_down, t_up, travel, *more = envelope.envelope(
                     ms if n == count else ms.truncated(n), stepped, v, x, t_first, t_last, static,
-                    per_period=options["period_samples"], rates=rates, frequency=frequency)
+                    per_period=options["period_samples"], phi=phi if n == count else phi[:n],
+                    cache=shared if n == count else None, rates=rates, frequency=frequency)
                 out.append((down, up, t_down, t_up, (more[0] if more else {})))
                 if n == count:
                     step.append(travel)
@@ -616,11 +676,43 @@ class GlobalModes(Method):
                                  resolution.envelope_rates(options["rates"] and options.get("frequency_cutoff") is None,
                                                            METHOD)) + warnings)
 
+    def _size_envelope(self, case, v, options, t_first, t_last, points):
+        """The modes of the (fine) staircase and the envelope's samples x modes, against the budget."""
+        count = mode_count(case, v, options)
+        stepped = case
+        if case.graded:
+            stepped = staircase.staircase(case, staircase_steps(case, v, options))
+        size_modes(stepped, count)
+        per_period = options["period_samples"]
+        step, samples = envelope.sampling(stepped, v, t_first, t_last, per_period, sampled_frequency(case, v, options))
+        envelope.size(samples * (3 if options["rates"] else 1), count, step, per_period)
+
+    def _trace(self, case, v, options, x, times, prepared):
+        """w at the points and times: the modal coordinates by the exact moving-force pass where
+        the times are a uniform grid from the entry (:func:`analytic.modal.coordinates_on_grid`),
+        else in closed form (:func:`analytic.modal.coordinates`; the two agree within 1e-12),
+        with the quasi-static correction if ``static_correction``. No own estimate: a trace
+        is what a sweep's maxima are taken from, at the numerics it chose."""
+        if case.graded:
+            raise NotApplicable(f"{METHOD}: traces of a graded case would need the staircase's Richardson "
+                                "on every sample; ask for an envelope or a run")
+        count = mode_count(case, v, options)
+        ms = kept_modes(prepared, case, count).modes
+        if options["static_correction"]:
+            w = modal.field(ms, case, v, x, times, static=True)
+        else:
+            grid = times.size > 1 and times[0] == 0.0 and np.ptp(np.diff(times)) <= 1e-12 * times[1]
+            q = modal.coordinates_on_grid(ms, case, v, times[1], times.size - 1) if grid else \
+                modal.coordinates(ms, case, v, times)
+            w = q.T @ kept_shapes(prepared, case, ms, x)
+        return w, resolution.modes(case, v, count, case.length, METHOD)
+
     def _modes(self, prepared, count):
         """The first ``count`` damped global modes; a graded case's are its default staircase's at
         the load's speed (as :func:`modes_below` counts them), whose frequencies carry the
         staircase's O(steps^-2) error."""
-        return kept_modes(prepared, _stepped(prepared.case), count)
+        found = kept_modes(prepared, _stepped(prepared.case), count)
+        return found if not prepared.case.graded else replace(found, staircase=_default_staircase(prepared.case))
 
     @staticmethod
     def _graded(case, v, options, solve, envelopes=False):
@@ -633,7 +725,7 @@ class GlobalModes(Method):
         expansion), signed, added to the modal truncation's error field."""
         if not case.graded:
             return solve(case), {}, ()
-        steps = options["staircase"] or staircase.default_steps(case, v)
+        steps = staircase_steps(case, v, options)
         fine = solve(staircase.staircase(case, steps))
         numerics = {"staircase": steps, "richardson": options["richardson"]}
         warnings = resolution.staircase(case, v, steps, METHOD)

@@ -52,9 +52,17 @@ To implement a method:
    with one row per axle), each over its own time on the beam.
 
 8. Envelopes (optional): declare ``envelopes = True`` and implement
-   :meth:`Method._envelope` ``(case, v, options, t_first, t_last, prepared) -> EnvelopeSolution``,
+   :meth:`Method._envelope` ``(case, v, options, t_first, t_last, prepared, x) -> EnvelopeSolution``,
    the largest downward and upward w at every point over the times [t_first, t_last]
-   (s from the leading axle's entry), carrying the case's axles itself.
+   (s from the leading axle's entry), carrying the case's axles itself. ``x`` (from the
+   left end) are the points asked for, or None for the method's own (its ``points`` grid,
+   its nodes); a method that cannot evaluate between its own points raises
+   :class:`NotApplicable`.
+
+9. Traces (optional): declare ``traces = True`` and implement :meth:`Method._trace`
+   ``(case, v, options, x, times, prepared) -> (w, warnings)``: w (len(times), len(x)) at
+   the points x (from the left end) and the times (s from the load's entry, ascending),
+   the space-time field a sweep takes its maxima from.
 
 A study that runs one case at many speeds asks for :meth:`Method.prepare` once and calls
 :meth:`Prepared.run` and :meth:`Prepared.envelope` per speed (the registry keeps the prepared
@@ -243,6 +251,7 @@ class Method:
     graded: bool = False  # represents segments whose k varies along them (k_end)
     theories: frozenset = frozenset({"euler-bernoulli"})  # the beam theories it solves ([beam] theory)
     vehicles: bool = False  # carries a [vehicle] (a moving mass or oscillator) coupled to the beam
+    traces: bool = False  # implements _trace (w at given points and times)
 
     # -- declarations turned into checks ----------------------------------------------
     def option(self, name: str) -> Option:
@@ -376,10 +385,11 @@ class Method:
         return superpose(self, case, run, options, times, prepared)
 
     def envelope(self, case: Case, v: float, options: dict | None = None, window=None,
-                 prepared: "Prepared | None" = None) -> EnvelopeResult:
+                 prepared: "Prepared | None" = None, x=None) -> EnvelopeResult:
         """The passage envelope at speed v: from the leading axle's entry until the last axle
         leaves the beam, or over ``window`` = (first, last) leading-axle positions (m from the
-        first change; the last may lie beyond the beam, where trailing axles still are)."""
+        first change; the last may lie beyond the beam, where trailing axles still are); at
+        the points ``x`` (m from the first change) if given, else on the method's own."""
         t0 = time.perf_counter()
         if not self.envelopes:
             raise NotApplicable(f"{self.name}: computes no passage envelopes (methods that do: the ones "
@@ -396,7 +406,8 @@ class Method:
                                 "envelopes are of constant forces)")
         first, last = passage(case, window)
         t_first, t_last = (case.time_along(p, v) for p in (first, last))
-        sol = self._envelope(case, v, opts, t_first, t_last, prepared)
+        at = None if x is None else _left_of(case, _points_on_beam(case, x, "x"))
+        sol = self._envelope(case, v, opts, t_first, t_last, prepared, at)
         for text in sol.warnings:
             warnings.warn(text, ResolutionWarning, stacklevel=2)
         start, d = case.from_left(case.load_start), case.load.direction
@@ -412,7 +423,58 @@ class Method:
                               acceleration=rates.get("acceleration"))
 
     def _envelope(self, case: Case, v: float, options: dict, t_first: float, t_last: float,
-                  prepared: "Prepared") -> EnvelopeSolution:
+                  prepared: "Prepared", x: np.ndarray | None = None) -> EnvelopeSolution:
+        raise NotImplementedError
+
+    def size_envelope(self, case: Case, v: float, options: dict | None = None, window=None, x=None) -> None:
+        """Refuse, before anything is computed, an envelope at v (as :meth:`envelope` would
+        take it) whose work arrays would exceed the memory budget: a CaseError naming the
+        setting. A study of many envelopes sizes them all before computing the first."""
+        opts = self.check_options(options)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+            raise CaseError(f"v: an envelope needs a positive finite speed, got {v!r}")
+        first, last = passage(case, window)
+        points = None if x is None else _points_on_beam(case, x, "x").size
+        self._size_envelope(case, v, opts, *(case.time_along(p, v) for p in (first, last)), points)
+
+    def _size_envelope(self, case: Case, v: float, options: dict, t_first: float, t_last: float,
+                       points: int | None) -> None:
+        """Checklist item 8's sizing: a method whose envelopes allocate by the case sizes them
+        here (``points``: how many asked for, None for its own); by default nothing to size."""
+
+    def trace(self, case: Case, v: float, x, times, options: dict | None = None,
+              prepared: "Prepared | None" = None) -> np.ndarray:
+        """w (m, downward positive) at the points ``x`` (m from the first change) and the
+        ``times`` (s from the load's entry, ascending, none negative) at speed v: the traces
+        w(x_i, t), (len(times), len(x)). A constant force only (a train's or a vehicle's
+        passage is an envelope or a run)."""
+        if not self.traces:
+            raise NotApplicable(f"{self.name}: computes no traces (methods that do: the ones declaring traces)")
+        opts = self.check_options(options)
+        prepared = _own(self, case, opts, prepared)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+            raise CaseError(f"v: a trace needs a positive finite speed, got {v!r}")
+        reason = self.applicable(case, v, opts)
+        if reason:
+            raise NotApplicable(reason)
+        load = case.require_load("a trace")
+        if load.is_train or load.vehicle is not None:
+            raise NotApplicable(f"{self.name}: traces are of one constant force (a train's or a vehicle's "
+                                "passage is an envelope or a run)")
+        t = np.asarray(times, float).ravel()
+        if t.size == 0 or not np.all(np.isfinite(t)) or t.min() < 0 or np.any(np.diff(t) < 0):
+            raise CaseError(f"times: must be finite, ascending and none negative, got {len(t)} values"
+                            + (f" from {t.min():g} to {t.max():g} s" if t.size and np.all(np.isfinite(t)) else ""))
+        at = _left_of(case, _points_on_beam(case, x, "x"))
+        budget.require_array((t.size, at.size, POINT_WORK), "times",
+                             f"traces at {at.size} points and {t.size} times")
+        w, said = self._trace(case, v, opts, at, t, prepared)
+        for text in said:
+            warnings.warn(text, ResolutionWarning, stacklevel=2)
+        return w
+
+    def _trace(self, case: Case, v: float, options: dict, x: np.ndarray, times: np.ndarray,
+               prepared: "Prepared") -> tuple[np.ndarray, tuple[str, ...]]:
         raise NotImplementedError
 
     def _modes(self, prepared: "Prepared", count: int):
@@ -428,7 +490,7 @@ class Method:
                 "damping": sorted(self.damping), "segments": list(self.segments), "static": self.static,
                 "entries": sorted(self.entries), "trains": "carried" if self.carries_axles else "superposed",
                 "envelopes": self.envelopes, "graded": self.graded,
-                "theories": sorted(self.theories), "vehicles": self.vehicles,
+                "theories": sorted(self.theories), "vehicles": self.vehicles, "traces": self.traces,
                 "options": [{"name": o.name, "kind": o.kind, "default": o.default, "accepts": o.describe(),
                              "doc": o.doc} for o in self.options]}
 
@@ -491,10 +553,21 @@ class Prepared:
                      (self.case.runs[0].positions if self.case.runs else (0.0,)))
         return self.method.solve(self.case, chosen, self.options, prepared=self)
 
-    def envelope(self, v: float | None = None, window=None) -> EnvelopeResult:
-        """The passage envelope at speed v (default: the case's), as :meth:`Method.envelope`."""
+    def envelope(self, v: float | None = None, window=None, x=None) -> EnvelopeResult:
+        """The passage envelope at speed v (default: the case's), at the points ``x`` (m from
+        the first change) if given, as :meth:`Method.envelope`."""
         speed = self.case.require_load("an envelope").v if v is None else v
-        return self.method.envelope(self.case, speed, self.options, window, prepared=self)
+        return self.method.envelope(self.case, speed, self.options, window, prepared=self, x=x)
+
+    def size_envelope(self, v: float | None = None, window=None, x=None) -> None:
+        """Refuse an envelope too large to compute, before computing it (:meth:`Method.size_envelope`)."""
+        speed = self.case.require_load("an envelope").v if v is None else v
+        self.method.size_envelope(self.case, speed, self.options, window, x)
+
+    def trace(self, v: float, x, times) -> np.ndarray:
+        """w at the points ``x`` (m from the first change) and ``times`` (s from the entry),
+        (len(times), len(x)), as :meth:`Method.trace`."""
+        return self.method.trace(self.case, v, x, times, self.options, prepared=self)
 
     def modes(self, count: int):
         """The method's first ``count`` modes of the case, kept (:meth:`Method._modes`)."""
@@ -509,6 +582,27 @@ def _own(method: Method, case: Case, options: dict, prepared: Prepared | None) -
     if prepared.method is not method or prepared.case != case or prepared.options != options:
         raise ValueError(f"{method.name}: a preparation serves its own method, case and options only")
     return prepared
+
+
+def _points_on_beam(case: Case, x, name: str) -> np.ndarray:
+    """Positions (m from the first change) as a 1-D array, each on the beam, or a CaseError
+    naming ``name`` and the first that is not."""
+    at = np.atleast_1d(np.asarray(x, float)).ravel()
+    if at.size == 0:
+        raise CaseError(f"{name}: no points given")
+    lo, hi = case.from_left(0.0), case.from_left(case.length)
+    slack = 1e-9 * case.length
+    outside = np.flatnonzero(~np.isfinite(at) | (at < lo - slack) | (at > hi + slack))
+    if outside.size:
+        raise CaseError(f"{name}: {at[outside[0]]} m lies outside the beam [{lo}, {hi}] m "
+                        "(positions are relative to the first stiffness change)")
+    return at
+
+
+def _left_of(case: Case, positions: np.ndarray) -> np.ndarray:
+    """Positions from the first change as x from the left end, kept on the beam (the change of
+    origin may carry an end a rounding beyond it)."""
+    return np.clip(case.to_left(positions), 0.0, case.length)
 
 
 def passage(case: Case, window=None) -> tuple[float, float]:

@@ -23,6 +23,8 @@ from . import methods, vehicles
 from .interrupt import Interrupted, interruptible
 from .io import check_file, check_folder, write_json
 
+MODES_METHOD = "global-modes"  # whose modes ``beamjump modes`` lists: the exact ones of the whole beam
+
 # options whose value may start with '-' (load positions, velocities, numeric settings)
 _VALUE_OPTIONS = {"--positions", "--v", "--envelope-window", "--lengths", "--speeds", "--target", "--margin",
                   "--memory", "--line-speed", "--speed-step", "--min-speed", "--damping-ratio", "--frequency-cutoff"} | {opt.flag for m in methods.REGISTRY.values() for opt in m.options
@@ -370,8 +372,6 @@ def _on_run_grid(envelope, first, out: dict) -> None:
 def _modes(args) -> int:
     import numpy as np
 
-    from analytic import global_modes
-
     case = _load(args.case)
     if args.count < 1:
         raise CaseError(f"--count: must be >= 1, got {args.count}")
@@ -380,16 +380,12 @@ def _modes(args) -> int:
     if args.samples < 2:
         raise CaseError(f"--samples: must be >= 2, got {args.samples}")
     budget.require_array((max(args.shapes, 1), args.samples), "--samples", f"{args.shapes} shapes at {args.samples} samples")
-    stairs = None
-    if case.graded:  # the global modes' staircase at their default count (for the case's speed)
-        from analytic import staircase
-        stairs = staircase.default_steps(case, case.load.v if case.load else 0.0)
-        case = staircase.staircase(case, stairs)
-        print(f"{case.name}: graded segments as a staircase of {stairs} uniform sub-segments each")
     t0 = time.perf_counter()
-    found = global_modes.find(case, args.count, with_shapes=False)
+    found = methods.prepare(case, MODES_METHOD).modes(args.count)  # a graded case's: its default staircase's
     runtime = time.perf_counter() - t0
-    branch = global_modes.branches(case, found.excess)  # both Timoshenko branches, merged by frequency
+    if found.staircase:
+        print(f"{case.name}: graded segments as a staircase of {found.staircase} uniform sub-segments each")
+    branch = found.branches  # both Timoshenko branches, merged by frequency
     print(f"{case.name}: {args.count} modes ({case.beam.theory}) in {runtime:.3f} s; {found.n_below_kmax} below "
           f"sqrt(max k / mu) = {np.sqrt(max(s.k for s in case.foundation) / case.beam.mu):.3f} rad/s"
           + (f"; {int(np.sum(branch == 'shear'))} on the shear branch" if case.beam.theory == "timoshenko" else ""))
@@ -400,11 +396,10 @@ def _modes(args) -> int:
     if args.json:
         out = {"case": case.name, "theory": case.beam.theory, "omega": found.omega.tolist(),
                "branch": branch.tolist(), "n_below_kmax": found.n_below_kmax,
-               "runtime_s": runtime, "staircase": stairs}
+               "runtime_s": runtime, "staircase": found.staircase}
         if args.shapes:
             x = np.linspace(0.0, case.length, args.samples)
-            ms = global_modes.shapes(case, found.excess[:args.shapes])
-            phi = ms.shapes(x)
+            phi = found.modes.truncated(args.shapes).shapes(x)
             sign = np.sign(phi[np.arange(phi.shape[0]), np.argmax(np.abs(phi), axis=1)])
             out["x"] = x.tolist()
             out["shapes"] = (phi * sign[:, None]).tolist()

@@ -13,11 +13,13 @@ from __future__ import annotations
 
 import difflib
 from collections import OrderedDict
+from dataclasses import replace
 
 from cases import Case, CaseError, Method, NotApplicable, Run, RunResult
 from cases.method import Prepared
 
 from analytic import envelope as _modal_envelope
+from analytic import steady_state as _steady_state
 from analytic.global_modes import GlobalModes
 from analytic.half_beams import HalfBeams
 from analytic.homogeneous import Homogeneous
@@ -34,7 +36,7 @@ REGISTRY: dict[str, Method] = {cls.name: cls() for cls in METHODS}
 # once, each method's modes and FE systems, stay within a few hundred MB.
 PREPARED_KEPT = 16
 _PREPARED: OrderedDict = OrderedDict()
-_STORES: OrderedDict = OrderedDict()  # per (method, case): what its preparations under any options share
+_STORES: OrderedDict = OrderedDict()  # per (method, case structure): what its preparations under any options share
 
 
 def names() -> list[str]:
@@ -113,8 +115,15 @@ def prepare(case: Case, method: str, overrides: dict | None = None) -> Prepared:
     m = get(method)
     check_numerics(case)
     options = m.check_options(options_for(case, method, overrides))
-    store = _kept(_STORES, (method, case), dict)
+    store = _kept(_STORES, (method, _structure(case)), dict)
     return _kept(_PREPARED, (method, case, tuple(sorted(options.items()))), lambda: m.prepare(case, options, store))
+
+
+def _structure(case: Case) -> Case:
+    """The case without what a preparation's store never depends on (its name, title, load and
+    runs): cases that differ only there, a sweep's trains, share their modes and FE systems
+    (:class:`cases.method.Prepared` keys what it keeps by what it depends on)."""
+    return replace(case, name="", title="", load=None, runs=())
 
 
 def _kept(kept: OrderedDict, key, build):
@@ -201,6 +210,35 @@ def static_envelope(case: Case, x):
         m, at each x.
     """
     return _modal_envelope.static_envelope(case, x)
+
+
+def steady_extremes(case: Case, k: float, v: float) -> tuple[float, float]:
+    """The largest steady-state w and -w of the case's load (every axle at its offset) on an
+    infinite beam like the case's on modulus k, at speed v, with the case's viscous dashpots
+    if it has them (:func:`analytic.steady_state.train_extremes`): the homogeneous track a
+    transition's amplification is measured against.
+
+    Parameters
+    ----------
+    case : cases.Case
+        Its beam, damping and load.
+    k : float
+        The foundation modulus, N/m^2.
+    v : float
+        m/s.
+
+    Returns
+    -------
+    down, up : float
+        m.
+
+    Raises
+    ------
+    cases.CaseError
+        No steady state at this speed (at the critical speed of an undamped beam).
+    """
+    c = case.damping.c if case.damping.kind == "viscous" else 0.0
+    return _steady_state.train_extremes(case.beam, float(k), v, c, case.load.axle_set)
 
 
 def solve(case: Case, method: str, v: float | None = None, positions=None, **options) -> RunResult:

@@ -23,8 +23,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from cases import (Case, CaseError, EnvelopeSolution, Method, Option, Solution, budget, default_step_bound,
-                   load_wavenumber, resolution)
+from cases import (Case, CaseError, EnvelopeSolution, Method, NotApplicable, Option, Solution, budget,
+                   default_step_bound, load_wavenumber, resolution)
 from cases.model import STEP_PERIOD_FRACTION
 from cases.method import VEHICLE_OPTIONS, unit_case
 from cases.model import THEORIES
@@ -427,7 +427,9 @@ class FiniteElements(Method):
                                   "foundation": s.options["foundation"], "load": s.options["load"],
                                   **integration, "element": s.options["element"]})
 
-    def _envelope(self, case, v, options, t_first, t_last, prepared):
+    def _envelope(self, case, v, options, t_first, t_last, prepared, x=None):
+        if x is not None:  # its extremes are taken node by node as the march goes
+            raise NotApplicable(f"{METHOD}: envelopes on its own nodes only (set element_size for their spacing)")
         s = setup(case, v, options, prepared)
         hist = integrate(s.system, s.moving_load(case, v), s.dt, t_last, (), beta=s.beta, gamma=s.gamma,
                          alpha=s.options["alpha"], initial=initial_state(s, case, v), envelope_from=t_first,

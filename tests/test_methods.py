@@ -334,3 +334,108 @@ def test_the_guide_s_numerics_table_is_the_declarations():
     text = (Path(__file__).resolve().parents[1] / "docs" / "guide" / "numerics.md").read_text()
     table = text.split("<!-- methods:begin -->\n", 1)[1].split("\n<!-- methods:end -->", 1)[0]
     assert table == methods.markdown_table()
+
+
+# -- what a study asks a preparation beyond runs: traces, envelopes at its points, defaults
+# resolved at its fastest speed, one store for cases that differ only in their load ---------
+
+def _train_of(case, offsets, P=100e3):
+    from dataclasses import replace
+    from cases.train import Axle
+    return replace(case, load=replace(case.load, P=None, axles=tuple(Axle(o, P) for o in offsets)))
+
+
+def test_a_trace_on_a_uniform_grid_equals_the_closed_form_snapshots_at_the_same_instants():
+    # the trace's exact moving-force pass (no static correction) against the run's closed form
+    # of eq. (8) at the positions the load has at those instants
+    case, v = SHORT[False], 150.0
+    gm = methods.get("global-modes")
+    options = {"static_correction": False, "points": 41, "modes": 120}
+    times = 0.004 * np.arange(101)
+    positions = case.from_left(case.load_start + v * times)
+    keep = (positions >= case.leading_axle_range()[0]) & (positions <= case.leading_axle_range()[1])
+    ready = gm.prepare(case, options)
+    run = ready.run(v, positions[keep])
+    w = ready.trace(v, run.x, times)
+    assert w.shape == (times.size, run.x.size)
+    assert np.abs(w[keep] - run.w).max() <= 1e-10 * np.abs(run.w).max()
+    # at scattered instants (the closed form itself) the same numbers
+    pick = np.array([3, 17, 40, 41, 99])
+    assert np.abs(ready.trace(v, run.x, times[pick]) - w[pick]).max() <= 1e-10 * np.abs(w).max()
+
+
+def test_a_trace_with_the_static_correction_is_the_run_s_snapshot_to_rounding():
+    # the same closed form; the points only pass through the change of origin and back
+    case, v = SHORT[False], 150.0
+    ready = methods.get("global-modes").prepare(case, {"points": 31})
+    run = ready.run(v, (-10.0, 3.0))
+    times = np.array([case.time_at(p, v) for p in (-10.0, 3.0)])
+    assert np.abs(ready.trace(v, run.x, times) - run.w).max() <= 1e-13 * np.abs(run.w).max()
+
+
+@pytest.mark.parametrize("times, needle", [([0.1, 0.05], "ascending"), ([-0.1, 0.2], "negative"),
+                                           ([np.nan], "finite"), ([], "0 values")])
+def test_a_trace_refuses_bad_times_naming_them(times, needle):
+    ready = methods.get("global-modes").prepare(SHORT[False], {})
+    with pytest.raises(CaseError, match=f"times: .*{needle}|times: must be finite.*{needle}"):
+        ready.trace(150.0, [0.0], times)
+
+
+def test_a_trace_refuses_points_off_the_beam_a_train_and_a_method_without_traces():
+    ready = methods.get("global-modes").prepare(SHORT[False], {})
+    with pytest.raises(CaseError, match="x: 500.0 m lies outside the beam"):
+        ready.trace(150.0, [0.0, 500.0], [0.1])
+    train = _train_of(SHORT[False], (0.0, 5.0))
+    with pytest.raises(NotApplicable, match="one constant force"):
+        methods.get("global-modes").prepare(train, {}).trace(150.0, [0.0], [0.1])
+    with pytest.raises(NotApplicable, match="computes no traces"):
+        methods.get("fem").prepare(SHORT[False], {}).trace(150.0, [0.0], [0.1])
+
+
+def test_an_envelope_at_given_points_equals_the_envelope_on_the_grid_they_come_from():
+    case, v = _train_of(SHORT[False], (0.0, 2.5, 17.5)), 150.0
+    ready = methods.get("global-modes").prepare(case, {"points": 81, "modes": 150})
+    whole = ready.envelope(v)
+    pick = np.array([0, 7, 40, 41, 80])
+    some = ready.envelope(v, x=whole.x[pick])
+    for field in ("down", "up", "when_down", "when_up"):
+        assert np.allclose(getattr(some, field), getattr(whole, field)[pick], rtol=1e-12, atol=0.0), field
+    with pytest.raises(NotApplicable, match="own nodes only"):
+        methods.get("fem").envelope(case, v, {"element_size": 0.5}, x=[0.0])
+
+
+def test_defaults_resolved_at_a_faster_speed_are_that_speed_s_modes_and_the_same_numbers():
+    case = cases.load("case_study_1")
+    gm = methods.get("global-modes")
+    fast = gm.solve(case, cases.Run(300.0, (0.0,)), {"points": 51})
+    slow = gm.solve(case, cases.Run(150.0, (0.0,)), {"points": 51, "resolve_at": 300.0})
+    given = gm.solve(case, cases.Run(150.0, (0.0,)), {"points": 51, "modes": fast.numerics["modes"]})
+    assert slow.numerics["modes"] == fast.numerics["modes"] > gm.solve(
+        case, cases.Run(150.0, (0.0,)), {"points": 51}).numerics["modes"]
+    assert np.array_equal(slow.w, given.w)
+
+
+def test_trains_that_differ_only_in_their_axles_share_one_store_and_its_numbers_are_a_fresh_call_s():
+    # the registry's store is the case's structure's: the second train finds no modes and
+    # reuses the first's unit solves at this speed, and its envelope is the one-call envelope's
+    base, v = SHORT[False], 150.0
+    options = {"points": 61, "static_correction": False, "period_samples": 8}
+    first, second = _train_of(base, (0.0, 5.0, 12.5)), _train_of(base, (0.0, 5.0, 25.0), P=80e3)
+    a = methods.prepare(first, "global-modes", options)
+    b = methods.prepare(second, "global-modes", options)
+    assert a is not b and a._store is b._store
+    a.envelope(v)
+    shared = b.envelope(v)
+    fresh = methods.get("global-modes").envelope(second, v, options)
+    assert np.allclose(shared.down, fresh.down, rtol=1e-12, atol=1e-12 * np.abs(fresh.down).max())
+    assert np.allclose(shared.up, fresh.up, rtol=1e-12, atol=1e-12 * np.abs(fresh.down).max())
+
+
+def test_an_envelope_too_large_is_refused_by_its_sizing_before_any_mode_is_found(monkeypatch):
+    from cases import budget
+    case = cases.load("design_bridge_approach")
+    ready = methods.get("global-modes").prepare(case, {})
+    monkeypatch.setenv(budget.BUDGET_ENV, "100K")
+    with pytest.raises(CaseError, match="^modes: |^envelope: "):
+        ready.size_envelope(100.0)
+    assert ready._store == {}  # nothing was found or kept

@@ -1,9 +1,9 @@
 """One grading of a design study: the maxima near the transition at every speed.
 
-The global modes of the graded track, as a staircase (:mod:`analytic.staircase`) of
-STEPS_PER_WAVELENGTH sub-segments per shortest load wavelength at the fastest speed and its
-half, extrapolated (Richardson) point by point, are computed once per grading; at each speed
-the passage envelope (:mod:`analytic.envelope`, the train's axles delayed and summed) is
+The global modes of the graded track (the registry's, one preparation per grading), as a
+staircase of STEPS_PER_WAVELENGTH sub-segments per shortest load wavelength at the fastest
+speed and its half, extrapolated (Richardson) point by point, are computed once per grading;
+at each speed the passage envelope (the train's axles delayed and summed) is
 sampled PERIOD_SAMPLES times a free-wave period, without the quasi-static correction (the
 modes reach 6 x the load wavenumber at the fastest speed), on the points every DX m within
 ``margin`` m of the zone.
@@ -16,13 +16,15 @@ STEADY_NODES stiffnesses and interpolated in log k (:func:`steady_table`).
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import replace
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from analytic import envelope, global_modes, staircase, steady_state
-from cases import Case, CaseError, load, method
+from cases import Case, CaseError, ResolutionWarning, load
+
+from .. import methods
 
 STEPS_PER_WAVELENGTH = 4  # with Richardson: ~1e-3 of the peak on a 20 m wedge (the method's 8 leave ~1e-4)
 PERIOD_SAMPLES = 8  # as the train sweep: 1.5e-4 .. 5e-3 of the peak against the report's envelope
@@ -51,8 +53,7 @@ def near_zone(case: Case, margin: float) -> np.ndarray:
 def steady_table(case: Case, v: float) -> dict:
     """The steady state's largest w and -w on STEADY_NODES stiffnesses from k_min to k_max."""
     ks = np.geomspace(case.k_min, case.k_max, STEADY_NODES) if case.k_max > case.k_min else np.array([case.k_min])
-    c = case.damping.c if case.damping.kind == "viscous" else 0.0
-    rows = [steady_state.train_extremes(case.beam, float(k), v, c, case.load.axle_set) for k in ks]
+    rows = [methods.steady_extremes(case, k, v) for k in ks]
     return {"v": float(v), "k": ks.tolist(), "down": [r[0] for r in rows], "up": [r[1] for r in rows]}
 
 
@@ -64,15 +65,15 @@ def steady_at(table: dict, k: np.ndarray, key: str) -> np.ndarray:
     return np.exp(CubicSpline(ks, values)(np.log(k)))
 
 
-def staircases(case: Case, v_max: float) -> list[tuple[Case, object]]:
-    """The grading's staircase and its half (or the case itself if nothing is graded), with
-    their damped modes for speeds up to v_max."""
-    count = global_modes.default_modes(case, v_max)
-    if not case.graded:
-        return [(case, global_modes.damped_modes(case, count).modes)]
-    steps = staircase.default_steps(case, v_max, STEPS_PER_WAVELENGTH)
-    return [(s, global_modes.damped_modes(s, count).modes)
-            for s in (staircase.staircase(case, steps), staircase.staircase(case, steps // 2))]
+# The method a design study's envelopes come from, and its settings (the module docstring).
+DESIGN_METHOD = "global-modes"
+
+
+def prepared(case: Case, v_max: float):
+    """The registry's preparation for one grading: the default modes and staircase resolved at
+    the fastest speed, so that every speed shares them (kept per worker process)."""
+    return methods.prepare(case, DESIGN_METHOD, {"static_correction": False, "period_samples": PERIOD_SAMPLES,
+                                                 "staircase_density": STEPS_PER_WAVELENGTH, "resolve_at": v_max})
 
 
 def size(case: Case, items, speeds, margin: float) -> None:
@@ -81,35 +82,17 @@ def size(case: Case, items, speeds, margin: float) -> None:
     v_max = max(speeds)
     for length, shape, steps in items:
         graded = graded_case(case, length, shape, steps)
-        stepped = graded
-        if graded.graded:
-            stepped = staircase.staircase(graded, staircase.default_steps(graded, v_max, STEPS_PER_WAVELENGTH))
-        count = global_modes.default_modes(stepped, v_max)
-        global_modes.size_modes(stepped, count)
+        ready = prepared(graded, v_max)
         for v in speeds:
-            t0, t1 = (graded.time_along(p, v) for p in method.passage(graded))
-            step, samples = envelope.sampling(stepped, v, t0, t1, PERIOD_SAMPLES)
-            envelope.size(samples, count, step, PERIOD_SAMPLES)
+            ready.size_envelope(v, x=graded.from_left(near_zone(graded, margin)))
 
 
-def near_zone_modes(case: Case, v_max: float, margin: float):
-    """The points near the zone and, per staircase (:func:`staircases`), the stepped case, its
-    modes and their shapes there: what every speed of one grading shares."""
-    x = near_zone(case, margin)
-    return x, [(s, ms, ms.shapes(x)) for s, ms in staircases(case, v_max)]
-
-
-def envelope_near_zone(case: Case, v: float, prepared) -> tuple:
-    """(x, down, up) at v over the whole passage, extrapolated in the staircase's count
-    (``prepared``: :func:`near_zone_modes`)."""
-    x, stairs = prepared
-    t0, t1 = (case.time_along(p, v) for p in method.passage(case))
-    found = [envelope.envelope(ms, s, v, x, t0, t1, static=False, per_period=PERIOD_SAMPLES, phi=phi)[:2]
-             for s, ms, phi in stairs]
-    if len(found) == 1:
-        return x, *found[0]
-    (down, up), (down_half, up_half) = found
-    return x, staircase.richardson(down, down_half), staircase.richardson(up, up_half)
+def envelope_near_zone(case: Case, v: float, ready, x: np.ndarray):
+    """The envelope at v over the whole passage at the points x (from the left end) near the
+    zone, extrapolated in the staircase's count (``ready``: :func:`prepared`)."""
+    with warnings.catch_warnings():  # the study's resolution is its own, measured (module docstring)
+        warnings.simplefilter("ignore", ResolutionWarning)
+        return ready.envelope(v, x=case.from_left(x))
 
 
 def grading(case_ref: str, item: tuple, speeds: tuple, tables: tuple, margin: float) -> dict:
@@ -117,11 +100,12 @@ def grading(case_ref: str, item: tuple, speeds: tuple, tables: tuple, margin: fl
     largest downward and upward w near the zone, where, and their amplifications."""
     length, shape, steps = item
     case = graded_case(load(case_ref), length, shape, steps)
-    prepared = near_zone_modes(case, max(speeds), margin)
+    ready, x = prepared(case, max(speeds)), near_zone(case, margin)
+    k = case.k_at(x)
     rows = []
     for v, table in zip(speeds, tables):
-        x, down, up = envelope_near_zone(case, v, prepared)
-        k = case.k_at(x)
+        found = envelope_near_zone(case, v, ready, x)
+        down, up = found.down, found.up
         row = {"v": float(v)}
         for key, values in (("down", down), ("up", up)):
             ratio = values / steady_at(table, k, key)
@@ -129,9 +113,11 @@ def grading(case_ref: str, item: tuple, speeds: tuple, tables: tuple, margin: fl
             row |= {key: float(values[i]), f"{key}_at": float(case.from_left(x[i])),
                     f"amplification_{key}": float(ratio[j]), f"amplification_{key}_at": float(case.from_left(x[j]))}
         rows.append(row)
-    _, stairs = prepared
+    numerics = found.numerics
+    stairs = [numerics["staircase"], numerics["staircase"] // 2] if "staircase" in numerics else [1]
     return {"length": float(length), "shape": label(length, shape, steps), "rows": rows,
-            "segments": [len(s.foundation) for s, _, _ in stairs], "modes": stairs[0][1].count}
+            "segments": [sum(n if s.graded else 1 for s in case.foundation) for n in stairs],
+            "modes": numerics["modes"]}
 
 
 def label(length: float, shape: str, steps: int) -> str:

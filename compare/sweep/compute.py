@@ -5,10 +5,11 @@ of load travel (and a parabola through the best sample and its neighbours in x).
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
-from analytic import global_modes, modal, steady_state
-from cases import Case, CaseError, load
+from cases import Case, CaseError, ResolutionWarning, load
 
 from .. import methods
 from ..metrics import vertex
@@ -63,28 +64,30 @@ def maxima(case: Case, x: np.ndarray, w: np.ndarray) -> dict:
     return out
 
 
-def modes_on_grid(case: Case, dx: float):
-    """The sweep's modes (enough for v_max) and their shapes every dx: kept in the registry's
-    preparation of the global modes (once per worker process)."""
-    ready = methods.prepare(case, global_modes.METHOD)
-    ms = ready.modes(global_modes.default_modes(case, case.extra["sweep"]["v_max"])).modes
-    x = grid(case, dx)
-    return ms, x, ready.kept(("shapes", ms.count, dx), lambda: ms.shapes(x))
+# The method a sweep's maxima come from, and its settings: the default modes resolved at the
+# sweep's fastest speed (every speed shares one preparation), w sampled every DX_LOAD of travel
+# without the quasi-static correction (the modes reach 6 x the fastest load wavenumber).
+SWEEP_METHOD = "global-modes"
+SWEEP_SETTINGS = {"static_correction": False}
+
+
+def prepared(case: Case):
+    """The registry's preparation of the sweep's method for the case (kept per worker process)."""
+    return methods.prepare(case, SWEEP_METHOD, {**SWEEP_SETTINGS, "resolve_at": case.extra["sweep"]["v_max"]})
 
 
 def point(case_ref: str, v: float) -> dict:
     """One velocity of a sweep (runs in a worker process or on a Dask worker)."""
     case = load(case_ref)
-    ms, x, phi = modes_on_grid(case, DX)
-    q = modal.coordinates_on_grid(ms, case, v, DX_LOAD / v, int(np.ceil(case.length / DX_LOAD)))
-    w = q.T @ phi
+    x = grid(case, DX)
+    with warnings.catch_warnings():  # the sweep's resolution is its own (module docstring)
+        warnings.simplefilter("ignore", ResolutionWarning)
+        w = prepared(case).trace(v, case.from_left(x), travel_times(case, v))
     out = {"v": float(v), **maxima(case, x, w)}
-    d = case.damping
-    c = d.c if d.kind == "viscous" else 0.0
     ks = sorted({s.k for s in case.foundation})
     for part, k in (("soft", ks[0]), ("strong", ks[-1])):
         try:
-            down, up = steady_state.extremes(case.beam, k, v, c, case.load.P)
+            down, up = methods.steady_extremes(case, k, v)
         except CaseError:
             down = up = None
         out[f"ss_{part}_down"], out[f"ss_{part}_up"] = down, up

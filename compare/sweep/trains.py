@@ -8,7 +8,8 @@ through each region's best point, its maxima over the soft part, the strong part
 ``junction`` m of a stiffness change.
 
 The envelope samples PERIOD_SAMPLES times a free-wave period, without the quasi-static
-correction, and the unit axle's coordinates are shared by the trains of one speed. Measured
+correction, with the default modes resolved at the sweep's fastest speed, and the unit axle's
+coordinates are shared by the trains of one speed (the registry's preparations share one store). Measured
 on HSLM-A1 over case study 2 against the report's envelope (24 a period, corrected, 0.1 m):
 1.5e-4, 6.3e-4, 4.3e-3 and 5.1e-3 of the largest maximum at 40, 150, 300 and 520 m/s (above
 150 m/s mostly the missing correction); sampling every 0.5 m of travel instead, as the
@@ -23,15 +24,16 @@ import io
 from dataclasses import replace
 from pathlib import Path
 
+import warnings
+
 import numpy as np
 
-from analytic import envelope as modal_envelope
-from cases import Case, load, method, train
+from cases import Case, ResolutionWarning, load, train
 
-from .. import figures
+from .. import figures, methods
 from ..io import write_atomic, write_json
 from ..metrics import vertex
-from .compute import modes_on_grid, regions
+from .compute import SWEEP_METHOD, SWEEP_SETTINGS, grid, regions
 
 PARTS = ("soft", "strong", "junction")
 DX = 0.2  # m between envelope points (the parabola through a region's best point refines it)
@@ -72,29 +74,27 @@ def _refined_max(values: np.ndarray, mask: np.ndarray) -> float | None:
     return best
 
 
-def passage(case: Case, v: float) -> tuple[float, float]:
-    """t from the leading axle's entry until the last axle leaves (s)."""
-    return tuple(case.time_along(p, v) for p in method.passage(case))
-
-
-def envelope_maxima(case: Case, v: float, modes, x, phi, cache: dict | None = None) -> dict:
-    """One case's (train's or single force's) region maxima at v."""
-    t0, t1 = passage(case, v)
-    down, up, *_ = modal_envelope.envelope(modes, case, v, x, t0, t1, static=False, per_period=PERIOD_SAMPLES,
-                                           phi=phi, cache=cache)
-    return region_maxima(case, x, down, up)
+def envelope_maxima(case: Case, v: float, x: np.ndarray) -> dict:
+    """One case's (train's or single force's) region maxima at v, at the points x (from the
+    left end): the registry's envelope of the sweep's method at its settings (one preparation
+    per case, their modes and unit solves shared: :func:`compare.methods.prepare`)."""
+    ready = methods.prepare(case, SWEEP_METHOD, {**SWEEP_SETTINGS, "period_samples": PERIOD_SAMPLES,
+                                                 "resolve_at": case.extra["sweep"]["v_max"]})
+    with warnings.catch_warnings():  # the sweep's resolution is its own, measured (module docstring)
+        warnings.simplefilter("ignore", ResolutionWarning)
+        found = ready.envelope(v, x=case.from_left(x))
+    return region_maxima(case, x, found.down, found.up)
 
 
 def point(case_ref: str, v: float) -> dict:
     """One speed of a train sweep: every train and the unit single axle."""
     case = load(case_ref)
-    ms, x, phi = modes_on_grid(case, DX)
+    x = grid(case, DX)
     unit = replace(case, load=replace(case.load, P=1.0, axles=(), train=""))
-    row = {"v": float(v), "single_per_N": envelope_maxima(unit, v, ms, x, phi), "trains": {}, "axle_load": {}}
-    shared: dict = {}  # the unit axle's coordinates, by phase: the same for every train at v
+    row = {"v": float(v), "single_per_N": envelope_maxima(unit, v, x), "trains": {}, "axle_load": {}}
     for name in case.extra["sweep"]["trains"]:
         tc = with_train(case, name)
-        row["trains"][name] = envelope_maxima(tc, v, ms, x, phi, shared)
+        row["trains"][name] = envelope_maxima(tc, v, x)
         row["axle_load"][name] = max(a.P for a in tc.load.axles)
     return row
 
