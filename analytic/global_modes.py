@@ -711,6 +711,8 @@ class GlobalModes(Method):
         """The first ``count`` damped global modes; a graded case's are its default staircase's at
         the load's speed (as :func:`modes_below` counts them), whose frequencies carry the
         staircase's O(steps^-2) error."""
+        if count is None:
+            raise CaseError(f"count: {METHOD} has infinitely many modes; ask for a number of them")
         found = kept_modes(prepared, _stepped(prepared.case), count)
         return found if not prepared.case.graded else replace(found, staircase=_default_staircase(prepared.case))
 

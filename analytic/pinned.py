@@ -23,9 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from cases import Beam
-from cases.dispersion import branches
+from cases.dispersion import BENDING, SHEAR, pinned_frequencies
 
-BENDING, SHEAR = "bending", "shear"
+__all__ = ["BENDING", "SHEAR", "PinnedModes", "modes", "green"]  # the branch names, here as well
 
 
 @dataclass(frozen=True)
@@ -43,20 +43,13 @@ class PinnedModes:
 
 
 def modes(beam: Beam, k: float, length: float, count: int) -> PinnedModes:
-    """The lowest ``count`` natural frequencies and their shapes, both branches merged."""
-    j = np.arange(1, count + 1, dtype=float)
-    lower, upper = branches(beam, k, j * np.pi / length)
-    shear = beam.theory == "timoshenko"
-    omega2, order, label = lower, j, [BENDING] * count
-    if shear:
-        S, J = beam.shear_stiffness, beam.rotary_inertia
-        omega2 = np.concatenate([lower, [S / J], upper])
-        order = np.concatenate([j, [0.0], j])
-        label = label + [SHEAR] * (count + 1)
-    pick = np.argsort(omega2, kind="stable")[:count]
-    omega2, order, label = omega2[pick], order[pick], np.array(label)[pick]
+    """The lowest ``count`` natural frequencies (:func:`cases.dispersion.pinned_frequencies`,
+    both branches merged) and their shapes."""
+    omega2, order, label = pinned_frequencies(beam, k, length, count)
     kappa = order * np.pi / length
+    shear = beam.theory == "timoshenko"
     if shear:
+        S = beam.shear_stiffness
         with np.errstate(divide="ignore", invalid="ignore"):  # j = 0: W = 0, Psi = 1
             ratio = (S * kappa**2 + k - beam.mu * omega2) / (S * kappa)
         W = np.where(order > 0, 1.0, 0.0)

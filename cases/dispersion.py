@@ -57,6 +57,30 @@ def branches(beam: Beam, k: float, kappa) -> tuple[np.ndarray, np.ndarray]:
     return lower, (B + root) / (2.0 * mu * J)  # the upper root: a sum, no cancellation
 
 
+BENDING, SHEAR = "bending", "shear"  # the branches of a pinned beam's modes (pinned_frequencies)
+
+
+def pinned_frequencies(beam: Beam, k: float, length: float, count: int):
+    """The lowest ``count`` natural frequencies of a pinned-pinned uniform beam on a uniform
+    foundation, under its theory: (omega^2, j, branch), ascending.
+
+    Pinned ends admit w = W sin(kappa_j x), kappa_j = j pi / L, under every theory, so the
+    frequencies are the dispersion relation (:func:`branches`) sampled at kappa_j: eq. (10)
+    for Euler-Bernoulli; for Timoshenko both branches, merged by frequency, with the pure-shear
+    mode j = 0 (w = 0, psi constant, omega^2 = S / J) between them. ``j`` is each mode's
+    half-wave count, ``branch`` BENDING or SHEAR.
+    """
+    j = np.arange(1, count + 1, dtype=float)
+    lower, upper = branches(beam, k, j * np.pi / length)
+    omega2, order, label = lower, j, [BENDING] * count
+    if beam.theory == "timoshenko":
+        omega2 = np.concatenate([lower, [beam.shear_stiffness / beam.rotary_inertia], upper])
+        order = np.concatenate([j, [0.0], j])
+        label = label + [SHEAR] * (count + 1)
+    pick = np.argsort(omega2, kind="stable")[:count]
+    return omega2[pick], order[pick], np.array(label)[pick]
+
+
 def phase_velocity(beam: Beam, k: float, kappa) -> np.ndarray:
     """omega / kappa of the bending branch (m/s)."""
     kappa = np.asarray(kappa, float)

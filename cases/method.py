@@ -569,8 +569,11 @@ class Prepared:
         (len(times), len(x)), as :meth:`Method.trace`."""
         return self.method.trace(self.case, v, x, times, self.options, prepared=self)
 
-    def modes(self, count: int):
-        """The method's first ``count`` modes of the case, kept (:meth:`Method._modes`)."""
+    def modes(self, count: int | None):
+        """The method's first ``count`` modes of the case, kept (:meth:`Method._modes`); None:
+        all a discrete method has (refused by a method whose modes are infinitely many)."""
+        if count is not None and (isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1):
+            raise CaseError(f"count: the modes asked for must be a positive integer, got {count!r}")
         return self.method._modes(self, count)
 
 

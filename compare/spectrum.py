@@ -18,13 +18,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from analytic import global_modes, pinned  # noqa: E402
 from cases import Case, CaseError, Segment, load  # noqa: E402
-from cases.dispersion import available_theories  # noqa: E402
-from fem import eigen  # noqa: E402
-from fem import solve as fem_solve  # noqa: E402
+from cases.dispersion import SHEAR, available_theories, pinned_frequencies  # noqa: E402
 
-from . import frequencies, mac  # noqa: E402
+from . import frequencies, mac, methods  # noqa: E402
 from .figures import _save  # noqa: E402
 from .io import write_atomic, write_json  # noqa: E402
 
@@ -41,8 +38,24 @@ PAPER_MODES = (100, 500)
 PAPER_SWAPS = {"full track": {10e6: (3, 3), 100e6: (11, None)}, "UIC60": {100e6: (5, None)}}
 
 
-def fe_system(case, h, element, mass, foundation):
-    return fem_solve.system(case, h, element, mass, foundation)
+# The discretisation studied, and the exact modes of the two-region beam it is matched with.
+FE_METHOD, EXACT_METHOD = "fem", "global-modes"
+
+
+def fe_spectrum(case: Case, h: float, form, count: int | None = None):
+    """The FE spectrum of the case on elements of size h in one formulation (element, mass,
+    foundation), the lowest ``count`` modes or all. A preparation of its own, not the
+    registry's kept one: the study's dozens of dense spectra are used once each."""
+    element, mass, foundation = form
+    ready = methods.get(FE_METHOD).prepare(case, {"element_size": h, "element": element, "mass": mass,
+                                                  "foundation": foundation})
+    return ready.modes(count)
+
+
+def exact_own(case: Case, n: int):
+    """The closed form of the case's own theory (both Timoshenko branches merged): (omega, branch)."""
+    omega2, _, branch = pinned_frequencies(case.beam, case.foundation[0].k, case.length, n)
+    return np.sqrt(omega2), branch
 
 
 def exact_pinned(case: Case, n: int) -> np.ndarray:
@@ -62,30 +75,29 @@ def one(case: Case, h: float, form) -> dict:
     own error.
     """
     element, mass, foundation = form
-    sysm = fe_system(case, h, element, mass, foundation)
-    spec = eigen.spectrum(sysm)
+    spec = fe_spectrum(case, h, form)
     n = spec.omega.size
     rel = spec.omega / exact_pinned(case, n) - 1
-    own = pinned.modes(case.beam, case.foundation[0].k, case.length, n)
+    own_omega, own_branch = exact_own(case, n)
     # swaps among the modes the nodes can represent (above one mode per element a sampled
     # sine aliases onto a lower one), counting only strong matches (MAC >= 0.9): nearly
     # coincident low modes on stiff foundations mix in any eigen-solver. Below the first
     # shear-branch mode the expected order is the sines' (shear modes reuse the sines).
     x = spec.x
-    shear = np.flatnonzero(own.branch == pinned.SHEAR)
-    m = min(n, int(sysm.mesh.h.size), 300, int(shear[0]) if shear.size else n)
+    shear = np.flatnonzero(own_branch == SHEAR)
+    m = min(n, int(spec.element_sizes.size), 300, int(shear[0]) if shear.size else n)
     j = np.arange(1, m + 1)
     shapes = np.sin(np.outer(j, np.pi * x / case.length))
     M = mac.mac(shapes, spec.w[:m], np.gradient(x))
     partner = mac.assign(M)
     strong = M[np.arange(m), partner] >= 0.9
     sw = mac.swaps(np.where(strong, partner, np.arange(m)), M)
-    return {"n_elements": int(sysm.mesh.h.size), "dofs": int(sysm.free.size), "k": case.foundation[0].k,
+    return {"n_elements": int(spec.element_sizes.size), "dofs": spec.dofs, "k": case.foundation[0].k,
             "EI": case.beam.EI, "mu": case.beam.mu, "length": case.length, "theory": case.beam.theory,
             "supports": [case.supports.left, case.supports.right], "element": element, "mass": mass,
-            "foundation": foundation, "h": float(sysm.mesh.h.max()), "relative_error": rel.tolist(),
-            "own_error": (spec.omega / own.omega - 1).tolist(),
-            "shear_modes_below_500": int(np.sum(own.branch[:PAPER_MODES[1]] == pinned.SHEAR)),
+            "foundation": foundation, "h": float(spec.element_sizes.max()), "relative_error": rel.tolist(),
+            "own_error": (spec.omega / own_omega - 1).tolist(),
+            "shear_modes_below_500": int(np.sum(own_branch[:PAPER_MODES[1]] == SHEAR)),
             "swaps": sw["count"], "lowest_swapped": sw["lowest_swapped"], "weak_matches": len(sw["weak"]),
             "swap_modes_checked": m}
 
@@ -105,10 +117,9 @@ def two_region(form, h=0.25) -> dict:
     """Case study 1 (two regions) against its global modes, matched by MAC."""
     case = load("case_study_1")
     element, mass, foundation = form
-    sysm = fe_system(case, h, element, mass, foundation)
     n = 300
-    spec = eigen.spectrum(sysm, count=n + 20)
-    found = global_modes.find(case, n)
+    spec = fe_spectrum(case, h, form, n + 20)
+    found = methods.prepare(case, EXACT_METHOD).modes(n)
     partner, rel, M, sw = frequencies.match(found.omega, found.modes.shapes(spec.x), spec.omega, spec.w,
                                             np.gradient(spec.x))
     return {"case": "case_study_1", "h": h, "element": element, "mass": mass, "foundation": foundation,
@@ -122,10 +133,10 @@ def transient() -> list[dict]:
     case = load("case_study_2")
     rows = []
     for run in case.runs:
-        ref = global_modes.solve(case, run, {"points": 2001})
+        ref = methods.run(case, EXACT_METHOD, run, {"points": 2001})
         peak = np.abs(ref.w).max()
         for element in ("hermite", "spline"):
-            r = fem_solve.solve(case, run, {"element": element, "estimate": False})
+            r = methods.run(case, FE_METHOD, run, {"element": element, "estimate": False})
             rows.append({"v": run.v, "element": element, "dofs": r.numerics["dofs"], "dt": r.numerics["dt"],
                          "runtime_s": r.runtime_s,
                          "max_rel": float(np.abs(resample(r, ref.x) - ref.w).max() / peak)})
@@ -311,7 +322,7 @@ def _theory_figure(folder, entries, case, beam):
         j = np.arange(1, rel.size + 1)
         line, = ax.plot(j, 100 * rel, lw=1.0, label=f"FE {e['theory']}, h = {h:.3g} m")
         n = min(rel.size, 1000)
-        exact = pinned.modes(case.beam.with_theory(e["theory"]), 10e6, case.length, n).omega
+        exact = exact_own(replace(_with_k(case, 10e6), beam=case.beam.with_theory(e["theory"])), n)[0]
         ax.plot(np.arange(1, n + 1), 100 * (1 - exact / exact_pinned(_with_k(case, 10e6), n)), lw=2.5,
                 alpha=0.3, color=line.get_color(), label=f"closed form {e['theory']}")
     target = PAPER["full track"] if "full" in beam else PAPER["UIC60"]

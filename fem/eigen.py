@@ -20,6 +20,8 @@ class Spectrum:
     omega: np.ndarray  # rad/s, ascending
     w: np.ndarray  # (modes, nodes): nodal deflections, unit modal mass
     x: np.ndarray  # node positions from the left end
+    element_sizes: np.ndarray  # m, each element's (the mesh the spectrum is of)
+    dofs: int  # free degrees of freedom of the system (its largest number of modes)
 
 
 def spectrum(sysm: System, count: int | None = None) -> Spectrum:
@@ -45,8 +47,9 @@ def spectrum(sysm: System, count: int | None = None) -> Spectrum:
     order = np.argsort(vals)
     vals, vecs = vals[order], vecs[:, order]
     vecs = vecs / np.sqrt(np.einsum("im,im->m", vecs, sysm.M @ vecs))
+    omega = np.sqrt(np.maximum(vals, 0.0))
     if sysm.observe is not None:  # splines: w at the breaks from the control points
-        return Spectrum(np.sqrt(np.maximum(vals, 0.0)), (sysm.observe @ vecs).T, sysm.mesh.x)
+        return Spectrum(omega, (sysm.observe @ vecs).T, sysm.mesh.x, sysm.mesh.h, int(sysm.free.size))
     full = np.zeros((sysm.mesh.n_dofs, vals.size))
     full[sysm.free] = vecs
-    return Spectrum(np.sqrt(np.maximum(vals, 0.0)), full[0::2].T, sysm.mesh.x)
+    return Spectrum(omega, full[0::2].T, sysm.mesh.x, sysm.mesh.h, int(sysm.free.size))

@@ -396,12 +396,13 @@ class FiniteElements(Method):
 
     def _modes(self, prepared, count):
         """The lowest ``count`` modes of the case's system at the prepared element size, mass and
-        foundation (:func:`fem.eigen.spectrum`: omega ascending, nodal w at unit modal mass),
-        found once per count and kept."""
+        foundation (:func:`fem.eigen.spectrum`: omega ascending, nodal w at unit modal mass,
+        the mesh), found once per count and kept; count None: every mode the system has (a
+        dense solve), else at most all but two (the sparse shift-invert's limit)."""
         opts = prepared.options
         h = opts["element_size"] or default_element_size(prepared.case)
         sysm = kept_system(prepared, prepared.case, h, opts)
-        count = int(min(count, sysm.free.size - 2))
+        count = None if count is None else int(min(count, sysm.free.size - 2))
         return prepared.kept(("spectrum", h, opts["element"], opts["mass"], opts["foundation"], count),
                              lambda: eigen.spectrum(sysm, count=count))
 

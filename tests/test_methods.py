@@ -439,3 +439,36 @@ def test_an_envelope_too_large_is_refused_by_its_sizing_before_any_mode_is_found
     with pytest.raises(CaseError, match="^modes: |^envelope: "):
         ready.size_envelope(100.0)
     assert ready._store == {}  # nothing was found or kept
+
+
+def test_no_compare_module_but_the_registry_imports_analytic_or_fem():
+    # studies, reports and the CLI ask the registry (issue 30): a method is reached through
+    # its declarations, never by importing its module
+    import ast
+    from pathlib import Path
+    root = Path(methods.__file__).parent
+    for path in root.rglob("*.py"):
+        if path == Path(methods.__file__):
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module or ""] if isinstance(node, ast.ImportFrom) and node.level == 0 else []
+            assert not any(n.split(".")[0] in ("analytic", "fem") for n in names), (path, names)
+
+
+def test_the_fe_s_whole_spectrum_is_every_dof_and_its_lowest_are_the_shift_invert_s():
+    # the dense generalised solve (count None) against the sparse shift-invert of the same
+    # system: two eigen-solvers, one answer
+    case = cases.load("spectrum_uic60")  # 100 m: 250 elements, 500 free dofs (over 400: sparse)
+    ready = methods.get("fem").prepare(case, {"element_size": 0.4})
+    whole, lowest = ready.modes(None), ready.modes(40)
+    assert whole.omega.size == whole.dofs == 500 and np.all(np.diff(whole.omega) >= 0)
+    assert np.allclose(lowest.omega, whole.omega[:40], rtol=1e-9, atol=0.0)
+    assert whole.element_sizes.size == 250 and whole.element_sizes.max() <= 0.4 + 1e-12
+
+
+@pytest.mark.parametrize("count, needle", [(0, "positive integer"), (2.5, "positive integer"),
+                                           (None, "infinitely many")])
+def test_a_bad_count_of_modes_is_refused_naming_it(count, needle):
+    with pytest.raises(CaseError, match=f"count: .*{needle}"):
+        methods.prepare(SHORT[False], "global-modes").modes(count)
