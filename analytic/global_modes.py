@@ -29,7 +29,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from cases import Case, CaseError, EnvelopeSolution, Method, NotApplicable, Option, Solution, budget, resolution
+from cases import Case, CaseError, EnvelopeSolution, Method, NotApplicable, Option, Solution, budget, ladder, resolution
 from cases.method import VEHICLE_OPTIONS, delayed_weights, unit_case
 from cases.vehicle import passage_time
 from cases import default_modes as modes_rule
@@ -747,11 +747,12 @@ class GlobalModes(Method):
                     staircase.richardson(up, coarse[1], steps / half), t_down, t_up, rates), numerics, warnings
         w = staircase.richardson(value, other, steps / half)
         if half < 2:  # no quarter level: the unextrapolated value's error bounds the extrapolated one
-            return (w, fine[1] + (value - other) / ((steps / half) ** 2 - 1.0), fine[2]), numerics, warnings
+            return (w, fine[1] + ladder.error(value, other, staircase.ORDER, ratio=steps / half), fine[2]), \
+                numerics, warnings
         quarter = half // 2
         coarsest = solve(staircase.staircase(case, quarter))
         previous = staircase.richardson(other, coarsest[0], half / quarter)
-        error = fine[1] + staircase.SAFETY * (w - previous) / ((steps / half) ** 4 - 1.0)
+        error = fine[1] + ladder.error(w, previous, staircase.NEXT_ORDER, staircase.SAFETY, steps / half)
         return (w, error, fine[2]), numerics, warnings
 
 

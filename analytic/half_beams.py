@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cases import Case, Method, Option, Solution, default_step_bound, resolution
+from cases import Case, Method, Option, Solution, default_step_bound, ladder, resolution
 from cases import default_modes as modes_rule
 
 from . import modal
@@ -29,9 +29,11 @@ MODE_FACTOR = 6.0  # per half, on the longer half: the global modes' rule
 TOP_MODE_STEP = 0.5
 # At least this many steps over the passage (found by the property tests on short beams).
 PASSAGE_STEPS = 2000
-# The error estimate of the extrapolated field: this many times the change between the
-# Richardson values at (dt, 2 dt) and (2 dt, 4 dt) (about 3 times its second-order remainder).
-RICHARDSON_SAFETY = 2.0
+# The held junction forces' error is first order in dt (FORCE_ORDER), their remainder second.
+# The error estimate of the extrapolated field is this many times the second-order remainder
+# |R - R'| / 3 of the Richardson values at (dt, 2 dt) and (2 dt, 4 dt): 2 |R - R'|.
+FORCE_ORDER, REMAINDER_ORDER = 1, 2
+RICHARDSON_SAFETY = 6.0
 
 __all__ = ["METHOD", "HalfBeams", "Half", "Joint", "build_half", "default_modes", "default_time_step",
            "field", "integrate", "pinned_free_roots", "solve"]
@@ -145,7 +147,8 @@ def _extrapolated(w: dict, dt: float, forces: str):
 
     The held (``constant``) junction forces are first order: R = 2 w(dt) - w(2 dt) removes the
     O(dt) term; the same at (2 dt, 4 dt) gives R', and the remainder of R is about |R - R'| / 3
-    for a second-order remainder. The estimate is RICHARDSON_SAFETY |R - R'|, as a fraction of
+    for a second-order remainder. The estimate is RICHARDSON_SAFETY times that
+    (:func:`cases.ladder.error`), as a fraction of
     the peak: it measures the time step only (the half modes' truncation cancels between
     levels; it is bounded by the mode count rule, see ``default_modes``). The ``linear`` forces
     are not extrapolated; their estimate is |w(dt) - w(2 dt)|. Returns (w, estimate, error
@@ -156,7 +159,8 @@ def _extrapolated(w: dict, dt: float, forces: str):
     if forces != "constant":
         best, error = w1, w1 - w2
     else:
-        best, error = 2 * w1 - w2, RICHARDSON_SAFETY * ((2 * w1 - w2) - (2 * w2 - w4))
+        best = ladder.richardson(w1, w2, order=FORCE_ORDER)
+        error = ladder.error(best, ladder.richardson(w2, w4, order=FORCE_ORDER), REMAINDER_ORDER, RICHARDSON_SAFETY)
     return best, (float(np.abs(error).max() / peak) if peak > 0 else 0.0), error
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cases import Case, CaseError, budget
+from cases import Case, CaseError, budget, ladder
 from cases.steady import entry_sides
 
 from . import duhamel, propagation, statics
@@ -358,8 +358,8 @@ def truncation_estimate(w_full, w_half, w_quarter) -> tuple[float, np.ndarray]:
     d1, d2 = np.max(np.abs(w_full - w_half)), np.max(np.abs(w_half - w_quarter))
     if d1 == 0:
         return 0.0, zero
-    order = min(MAX_ORDER, max(MIN_ORDER, np.log2(d2 / d1))) if d2 > 0 else MIN_ORDER
-    error = TRUNCATION_SAFETY * (w_full - w_half) / (2.0**order - 1.0)
+    order = ladder.fitted_order(d1, d2, MIN_ORDER, MAX_ORDER)
+    error = ladder.error(w_full, w_half, order, TRUNCATION_SAFETY)
     return float(np.abs(error).max() / peak), error
 
 

@@ -26,13 +26,15 @@ from dataclasses import replace
 
 import numpy as np
 
-from cases import Case, Segment, budget, load_wavenumber
+from cases import Case, Segment, budget, ladder, load_wavenumber
 
 # Sub-segments of a graded segment per shortest wavelength 2 pi / kappa of the load (the
 # default rule): measured on case study 2's stiffnesses with a 20 m linear wedge (the closing
 # note of the design issue), 8 a wavelength leave ~1e-4 of the peak before extrapolation.
 STEPS_PER_WAVELENGTH = 8
 MIN_STEPS = 4  # fewest sub-segments of any graded segment
+# The midpoint staircase's error is even in the step: O(steps^-2), then O(steps^-4).
+ORDER, NEXT_ORDER = 2, 4
 # The extrapolated staircase's own error estimate assumes the next term, O(steps^-4); measured
 # rates before the asymptotic range run from 3 to 5, and this factor covers the slower.
 SAFETY = 2.0
@@ -72,5 +74,6 @@ def default_steps(case: Case, v: float, per_wavelength: float = STEPS_PER_WAVELE
 
 
 def richardson(fine: np.ndarray, coarse: np.ndarray, ratio: float = 2.0) -> np.ndarray:
-    """The O(steps^-2) term removed: fine at n steps, coarse at n / ratio."""
-    return fine + (fine - coarse) / (ratio**2 - 1.0)
+    """The O(steps^-ORDER) term removed (:func:`cases.ladder.richardson`): fine at n steps,
+    coarse at n / ratio."""
+    return ladder.richardson(fine, coarse, ratio, ORDER)

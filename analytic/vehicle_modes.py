@@ -57,7 +57,7 @@ from types import SimpleNamespace
 import numpy as np
 import scipy.linalg
 
-from cases import Case, budget, default_step_bound
+from cases import Case, budget, default_step_bound, ladder
 from cases.load import DEFAULT_SWEEP_EXCLUDE
 from cases.vehicle import Profile, Trace, axle_windows, contact_frequency, passage_time
 
@@ -780,21 +780,21 @@ def run(modes: modal.ModeSet, case: Case, v: float, x, times, steps: int, sample
         return w, path, truncation, numerics
     w_coarse = snapshots(modes, case, v, x, times, coarse, phi=phi)[0]
     path_coarse = trace(case, v, coarse, sample)
-    gain = 1.0 / (2.0**order - 1.0)
     peak = np.abs(w).max() if w.size else 0.0
-    time_part = float(np.abs(w - w_coarse).max() * gain / peak) if peak > 0 else 0.0
+    time_part = float(np.abs(ladder.error(w, w_coarse, order)).max() / peak) if peak > 0 else 0.0
     pairs = list(zip(path.every_axle(), path_coarse.every_axle()))
-    extrapolated = {name: [getattr(f, name) + gain * (getattr(f, name) - getattr(c, name)) for f, c in pairs]
+    extrapolated = {name: [ladder.richardson(getattr(f, name), getattr(c, name), order=order) for f, c in pairs]
                     for name in Trace.FIELDS}
     lost = case.load.vehicle.unilateral and any(f.contact_lost or c.contact_lost for f, c in pairs)
     numerics["richardson"] = not lost
     exclude = support_margin(case)
     ends = (0.0, case.length)  # the march's traces: x from the left end
-    numerics["force_change"] = max(_force_change(f, c, gain, ends, exclude) for f, c in pairs)
+    numerics["force_change"] = max(_force_change(f, c, order, ends, exclude) for f, c in pairs)
     numerics["force_change_exclude"] = exclude
     if lost:  # the expansion in dt does not hold across the contact's losses and landings
-        return w, path, truncation + time_part * (2.0**order - 1.0), numerics
-    return (w + gain * (w - w_coarse), path.with_fields(**extrapolated), truncation + time_part, numerics)
+        return w, path, truncation + float(np.abs(w - w_coarse).max() / peak if peak > 0 else 0.0), numerics
+    return (ladder.richardson(w, w_coarse, order=order), path.with_fields(**extrapolated), truncation + time_part,
+            numerics)
 
 
 def support_margin(case: Case) -> float:
@@ -805,15 +805,16 @@ def support_margin(case: Case) -> float:
     return min(DEFAULT_SWEEP_EXCLUDE, 0.25 * case.length)
 
 
-def _force_change(fine: Trace, coarse: Trace, gain: float, ends, exclude: float) -> float:
-    """Richardson's correction of one axle's contact force, a fraction of its range, over its
-    samples more than ``exclude`` m from the ends (x from the left end, like ``ends``)."""
+def _force_change(fine: Trace, coarse: Trace, order: int, ends, exclude: float) -> float:
+    """Richardson's correction of one axle's contact force (its error at the held force's
+    ``order``), a fraction of its range, over its samples more than ``exclude`` m from the
+    ends (x from the left end, like ``ends``)."""
     keep = (fine.x > ends[0] + exclude) & (fine.x < ends[1] - exclude)
     if not keep.any():
         return 0.0
     force_range = np.ptp(fine.contact_force[keep])
-    change = np.abs(fine.contact_force - coarse.contact_force)[keep]
-    return float(change.max() * gain / force_range) if force_range > 0 else 0.0
+    change = np.abs(ladder.error(fine.contact_force, coarse.contact_force, order))[keep]
+    return float(change.max() / force_range) if force_range > 0 else 0.0
 
 
 def trace(case: Case, v: float, result: March, sample: float) -> Trace:

@@ -24,7 +24,7 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
 from cases import (Case, CaseError, EnvelopeSolution, Method, NotApplicable, Option, Solution, budget,
-                   default_step_bound, load_wavenumber, resolution)
+                   default_step_bound, ladder, load_wavenumber, resolution)
 from cases.model import STEP_PERIOD_FRACTION
 from cases.method import VEHICLE_OPTIONS, unit_case
 from cases.model import THEORIES
@@ -356,8 +356,8 @@ def _own_estimate(s: Setup, case: Case, v: float, times, w, prepared=None) -> fl
         wc, sc, _ = _snapshots(coarse, case, v, s.dt, times)
         levels.append(_on_nodes(s, coarse.mesh.x, wc, sc))
     d1, d2 = np.abs(w - levels[0]).max(), np.abs(levels[0] - levels[1]).max()
-    order = min(MAX_MESH_ORDER, max(1.0, np.log2(d2 / d1))) if d1 > 0 and d2 > 0 else 1.0
-    return float((time_part + MESH_SAFETY * d1 / (2.0**order - 1.0)) / peak)
+    order = ladder.fitted_order(d1, d2, 1.0, MAX_MESH_ORDER)
+    return float((time_part + np.abs(ladder.error(w, levels[0], order, MESH_SAFETY)).max()) / peak)
 
 
 class FiniteElements(Method):
