@@ -61,15 +61,41 @@ class ModeSet:
 
     @property
     def count(self) -> int:
+        """N, the number of modes."""
         return self.omega2.size
 
     def truncated(self, n: int) -> "ModeSet":
+        """The first n modes (each mode's numbers its own: the same as finding n).
+
+        Parameters
+        ----------
+        n : int
+            How many.
+
+        Returns
+        -------
+        ModeSet
+            Their frequencies, damping and shapes.
+        """
         return ModeSet(self.omega2[:n], self.a[:n],
                        [SegmentTerms(s.x0, s.x1, s.c[:n], s.rho[:n], s.anchor[:n])
                         for s in self.segments])
 
     def shapes(self, x, derivative: int = 0) -> np.ndarray:
-        """Mode shapes (or their x-derivatives) at x from the left end: (N, len(x))."""
+        """Mode shapes (or their x-derivatives) at x from the left end: (N, len(x)).
+
+        Parameters
+        ----------
+        x : array_like
+            m from the left end, on the beam (a rounding beyond an end is taken as the end).
+        derivative : int, optional
+            0 for phi_j, 1 for phi_j', ...
+
+        Returns
+        -------
+        ndarray
+            (N, len(x)), at unit modal mass.
+        """
         x = np.asarray(x, float)
         lo, hi = self.segments[0].x0, self.segments[-1].x1
         tol = 1e-12 * (hi - lo)

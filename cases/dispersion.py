@@ -67,8 +67,27 @@ def pinned_frequencies(beam: Beam, k: float, length: float, count: int):
     Pinned ends admit w = W sin(kappa_j x), kappa_j = j pi / L, under every theory, so the
     frequencies are the dispersion relation (:func:`branches`) sampled at kappa_j: eq. (10)
     for Euler-Bernoulli; for Timoshenko both branches, merged by frequency, with the pure-shear
-    mode j = 0 (w = 0, psi constant, omega^2 = S / J) between them. ``j`` is each mode's
-    half-wave count, ``branch`` BENDING or SHEAR.
+    mode j = 0 (w = 0, psi constant, omega^2 = S / J) between them.
+
+    Parameters
+    ----------
+    beam : Beam
+        The section and its theory.
+    k : float
+        The foundation modulus, N/m^2.
+    length : float
+        m.
+    count : int
+        How many, from the lowest.
+
+    Returns
+    -------
+    omega2 : ndarray
+        (rad/s)^2, ascending.
+    j : ndarray
+        Each mode's half-wave count (0: the pure-shear mode).
+    branch : ndarray of str
+        BENDING or SHEAR.
     """
     j = np.arange(1, count + 1, dtype=float)
     lower, upper = branches(beam, k, j * np.pi / length)

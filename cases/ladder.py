@@ -84,7 +84,7 @@ def fitted_order(fine_change: float, coarse_change: float, lowest: float, highes
     Parameters
     ----------
     fine_change, coarse_change : float
-        max |w(h) - w(r h)| and max |w(r h) - w(r^2 h)|.
+        The largest absolute differences w(h) - w(r h) and w(r h) - w(r^2 h).
     lowest, highest : float
         The range of orders the method's ladder is asymptotic in.
     ratio : float, optional

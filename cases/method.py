@@ -255,13 +255,41 @@ class Method:
 
     # -- declarations turned into checks ----------------------------------------------
     def option(self, name: str) -> Option:
+        """The declared option called ``name`` (KeyError if none).
+
+        Parameters
+        ----------
+        name : str
+            As in ``[numerics.<method>]``.
+
+        Returns
+        -------
+        Option
+            Its declaration.
+        """
         for opt in self.options:
             if opt.name == name:
                 return opt
         raise KeyError(name)
 
     def check_options(self, given: dict | None) -> dict:
-        """Every given setting validated, unknown ones refused; defaults filled in (None = computed)."""
+        """Every given setting validated, unknown ones refused; defaults filled in (None = computed).
+
+        Parameters
+        ----------
+        given : dict or None
+            Option names and values.
+
+        Returns
+        -------
+        dict
+            Every option's value.
+
+        Raises
+        ------
+        CaseError
+            An unknown option (the nearest name suggested) or a bad value, named.
+        """
         given = dict(given or {})
         known = {o.name: o for o in self.options}
         for key in given:
@@ -281,7 +309,22 @@ class Method:
 
     def applicable(self, case: Case, v: float | None = None, options: dict | None = None) -> str | None:
         """None if the method can represent the case (at speed v and with these options, if
-        given), else the reason."""
+        given), else the reason.
+
+        Parameters
+        ----------
+        case : Case
+            The problem.
+        v : float, optional
+            m/s.
+        options : dict, optional
+            The method's options.
+
+        Returns
+        -------
+        str or None
+            Why not, naming what to use instead; None if it can.
+        """
         if case.load is None:
             return f"{self.name}: the case has no [load]"
         hint = f"; {self.instead}" if self.instead else ""
@@ -322,12 +365,52 @@ class Method:
     def prepare(self, case: Case, options: dict | None = None, store: dict | None = None) -> "Prepared":
         """This method made ready for ``case`` (options validated): its speed-independent work
         is done once and shared by every :meth:`Prepared.run` and :meth:`Prepared.envelope`
-        (and by every preparation given the same ``store``: see :class:`Prepared`)."""
+        (and by every preparation given the same ``store``: see :class:`Prepared`).
+
+        Parameters
+        ----------
+        case : Case
+            The problem.
+        options : dict, optional
+            The method's options (:attr:`options` declares them); missing ones take their defaults.
+        store : dict, optional
+            What is kept, shared with other preparations of this method and case structure.
+
+        Returns
+        -------
+        Prepared
+            Answers ``run``, ``envelope``, ``trace``, ``modes`` and ``size_envelope``.
+        """
         return Prepared(self, case, self.check_options(options), store)
 
     def solve(self, case: Case, run: Run, options: dict | None = None, prepared: "Prepared | None" = None) -> RunResult:
         """Snapshots of w(x) when the load stands at each of the run's positions (within
-        ``prepared``, if given: it must be this method's preparation of this case)."""
+        ``prepared``, if given: it must be this method's preparation of this case).
+
+        Parameters
+        ----------
+        case : Case
+            The problem.
+        run : Run
+            The speed (m/s) and the leading axle's positions (m from the first change).
+        options : dict, optional
+            The method's options; missing ones take their defaults.
+        prepared : Prepared, optional
+            This method's preparation of ``case`` under these options.
+
+        Returns
+        -------
+        RunResult
+            w (m, downward positive) per position along ``x``, the numerics used, the own
+            error estimate, the warnings and (a vehicle) the trace.
+
+        Raises
+        ------
+        CaseError
+            A bad speed, position or option, named.
+        NotApplicable
+            The case lies outside the method's declarations (the reason given).
+        """
         t0 = time.perf_counter()
         opts = self.check_options(options)
         prepared = _own(self, case, opts, prepared)
@@ -389,7 +472,33 @@ class Method:
         """The passage envelope at speed v: from the leading axle's entry until the last axle
         leaves the beam, or over ``window`` = (first, last) leading-axle positions (m from the
         first change; the last may lie beyond the beam, where trailing axles still are); at
-        the points ``x`` (m from the first change) if given, else on the method's own."""
+        the points ``x`` (m from the first change) if given, else on the method's own.
+
+        Parameters
+        ----------
+        case : Case
+            The problem (a force or a train of forces).
+        v : float
+            m/s, positive.
+        options : dict, optional
+            The method's options.
+        window : tuple of float, optional
+            (first, last) leading-axle positions, m from the first change.
+        prepared : Prepared, optional
+            This method's preparation of ``case`` under these options.
+        x : array_like, optional
+            Points on the beam, m from the first change.
+
+        Returns
+        -------
+        EnvelopeResult
+            The largest w and -w at every point and where the leading axle was then.
+
+        Raises
+        ------
+        NotApplicable
+            The method computes no envelopes, or none at the points asked for.
+        """
         t0 = time.perf_counter()
         if not self.envelopes:
             raise NotApplicable(f"{self.name}: computes no passage envelopes (methods that do: the ones "
@@ -429,7 +538,26 @@ class Method:
     def size_envelope(self, case: Case, v: float, options: dict | None = None, window=None, x=None) -> None:
         """Refuse, before anything is computed, an envelope at v (as :meth:`envelope` would
         take it) whose work arrays would exceed the memory budget: a CaseError naming the
-        setting. A study of many envelopes sizes them all before computing the first."""
+        setting. A study of many envelopes sizes them all before computing the first.
+
+        Parameters
+        ----------
+        case : Case
+            The problem.
+        v : float
+            m/s, positive.
+        options : dict, optional
+            The method's options.
+        window : tuple of float, optional
+            As for :meth:`envelope`.
+        x : array_like, optional
+            As for :meth:`envelope`.
+
+        Raises
+        ------
+        CaseError
+            The envelope would exceed the memory budget (``--memory``), the setting named.
+        """
         opts = self.check_options(options)
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
             raise CaseError(f"v: an envelope needs a positive finite speed, got {v!r}")
@@ -447,7 +575,33 @@ class Method:
         """w (m, downward positive) at the points ``x`` (m from the first change) and the
         ``times`` (s from the load's entry, ascending, none negative) at speed v: the traces
         w(x_i, t), (len(times), len(x)). A constant force only (a train's or a vehicle's
-        passage is an envelope or a run)."""
+        passage is an envelope or a run).
+
+        Parameters
+        ----------
+        case : Case
+            The problem (one constant force).
+        v : float
+            m/s, positive.
+        x : array_like
+            Points on the beam, m from the first change.
+        times : array_like
+            s from the load's entry, ascending, none negative.
+        options : dict, optional
+            The method's options.
+        prepared : Prepared, optional
+            This method's preparation of ``case`` under these options.
+
+        Returns
+        -------
+        ndarray
+            w, m, (len(times), len(x)).
+
+        Raises
+        ------
+        NotApplicable
+            The method computes no traces, or the load is a train or a vehicle.
+        """
         if not self.traces:
             raise NotApplicable(f"{self.name}: computes no traces (methods that do: the ones declaring traces)")
         opts = self.check_options(options)
@@ -483,7 +637,13 @@ class Method:
 
     # -- listings --------------------------------------------------------------------
     def describe(self) -> dict:
-        """The declarations as plain data (``beamjump methods --json``, the guide's numerics table)."""
+        """The declarations as plain data (``beamjump methods --json``, the guide's numerics table).
+
+        Returns
+        -------
+        dict
+            name, summary, what it can represent and its options.
+        """
         return {"name": self.name, "summary": self.summary, "judged": self.judged,
                 "analytic": self.analytic,
                 "supports": None if self.supports is None else sorted(f"{a}-{b}" for a, b in self.supports),
@@ -531,22 +691,67 @@ class Prepared:
         self._store: dict = {} if store is None else store
 
     def kept(self, key, build):
-        """The value kept under ``key``, built by ``build()`` the first time it is asked for."""
+        """The value kept under ``key``, built by ``build()`` the first time it is asked for.
+
+        Parameters
+        ----------
+        key : hashable
+            Everything the value depends on.
+        build : callable
+            Makes the value, with no arguments.
+
+        Returns
+        -------
+        object
+            The kept value.
+        """
         if key not in self._store:
             self._store[key] = build()
         return self._store[key]
 
     def replace_kept(self, key, value) -> None:
-        """Keep ``value`` under ``key`` in place of what was there (a larger set of modes)."""
+        """Keep ``value`` under ``key`` in place of what was there (a larger set of modes).
+
+        Parameters
+        ----------
+        key : hashable
+            As for :meth:`kept`.
+        value : object
+            What to keep.
+        """
         self._store[key] = value
 
     def stored(self, key):
-        """The value kept under ``key``, or None."""
+        """The value kept under ``key``, or None.
+
+        Parameters
+        ----------
+        key : hashable
+            As for :meth:`kept`.
+
+        Returns
+        -------
+        object or None
+            The kept value.
+        """
         return self._store.get(key)
 
     def run(self, v: float | None = None, positions=None) -> RunResult:
         """Snapshots at the leading axle's ``positions`` (m from the first change) at speed v
-        (default: the case's load speed and first run's positions, as :meth:`Method.solve`)."""
+        (default: the case's load speed and first run's positions, as :meth:`Method.solve`).
+
+        Parameters
+        ----------
+        v : float, optional
+            m/s.
+        positions : sequence of float, optional
+            m from the first change.
+
+        Returns
+        -------
+        RunResult
+            As :meth:`Method.solve`, exactly.
+        """
         load = self.case.require_load("a run")
         chosen = Run(v=load.v if v is None else v,
                      positions=tuple(positions) if positions is not None else
@@ -555,23 +760,75 @@ class Prepared:
 
     def envelope(self, v: float | None = None, window=None, x=None) -> EnvelopeResult:
         """The passage envelope at speed v (default: the case's), at the points ``x`` (m from
-        the first change) if given, as :meth:`Method.envelope`."""
+        the first change) if given, as :meth:`Method.envelope`.
+
+        Parameters
+        ----------
+        v : float, optional
+            m/s.
+        window : tuple of float, optional
+            (first, last) leading-axle positions, m from the first change.
+        x : array_like, optional
+            Points on the beam, m from the first change.
+
+        Returns
+        -------
+        EnvelopeResult
+            As :meth:`Method.envelope`, exactly.
+        """
         speed = self.case.require_load("an envelope").v if v is None else v
         return self.method.envelope(self.case, speed, self.options, window, prepared=self, x=x)
 
     def size_envelope(self, v: float | None = None, window=None, x=None) -> None:
-        """Refuse an envelope too large to compute, before computing it (:meth:`Method.size_envelope`)."""
+        """Refuse an envelope too large to compute, before computing it (:meth:`Method.size_envelope`).
+
+        Parameters
+        ----------
+        v : float, optional
+            m/s.
+        window : tuple of float, optional
+            As for :meth:`envelope`.
+        x : array_like, optional
+            As for :meth:`envelope`.
+        """
         speed = self.case.require_load("an envelope").v if v is None else v
         self.method.size_envelope(self.case, speed, self.options, window, x)
 
     def trace(self, v: float, x, times) -> np.ndarray:
         """w at the points ``x`` (m from the first change) and ``times`` (s from the entry),
-        (len(times), len(x)), as :meth:`Method.trace`."""
+        (len(times), len(x)), as :meth:`Method.trace`.
+
+        Parameters
+        ----------
+        v : float
+            m/s.
+        x : array_like
+            Points on the beam, m from the first change.
+        times : array_like
+            s from the load's entry, ascending.
+
+        Returns
+        -------
+        ndarray
+            w, m.
+        """
         return self.method.trace(self.case, v, x, times, self.options, prepared=self)
 
     def modes(self, count: int | None):
         """The method's first ``count`` modes of the case, kept (:meth:`Method._modes`); None:
-        all a discrete method has (refused by a method whose modes are infinitely many)."""
+        all a discrete method has (refused by a method whose modes are infinitely many).
+
+        Parameters
+        ----------
+        count : int or None
+            How many, from the lowest.
+
+        Returns
+        -------
+        object
+            The method's own: the global modes' ``Modes`` (omega, shapes, branches, a graded
+            case's staircase), the FE's ``Spectrum`` (omega, nodal shapes, the mesh).
+        """
         if count is not None and (isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1):
             raise CaseError(f"count: the modes asked for must be a positive integer, got {count!r}")
         return self.method._modes(self, count)

@@ -78,6 +78,7 @@ class Beam:
 
     @property
     def EI(self) -> float:
+        """The bending stiffness E I, N m^2."""
         return self.E * self.I
 
     @property
@@ -91,7 +92,18 @@ class Beam:
         return self.shear_coefficient * self.G * self.A if self.theory == "timoshenko" else math.inf
 
     def with_theory(self, theory: str) -> "Beam":
-        """The same section under another theory (refused if the section lacks what it needs)."""
+        """The same section under another theory (refused if the section lacks what it needs).
+
+        Parameters
+        ----------
+        theory : str
+            One of :data:`THEORIES`.
+
+        Returns
+        -------
+        Beam
+            The same section and material.
+        """
         from dataclasses import replace
         return replace(self, theory=theory)
 
@@ -128,10 +140,22 @@ class Segment:
 
     @property
     def graded(self) -> bool:
+        """Whether k varies along the segment."""
         return self.k_end is not None
 
     def k_at(self, s) -> np.ndarray:
-        """k at local coordinates s (m from the segment's left end), N/m^2."""
+        """k at local coordinates s (m from the segment's left end), N/m^2.
+
+        Parameters
+        ----------
+        s : array_like
+            m from the segment's left end.
+
+        Returns
+        -------
+        ndarray
+            N/m^2, like s.
+        """
         s = np.asarray(s, float)
         if not self.graded:
             return np.full(s.shape, float(self.k))
@@ -180,6 +204,7 @@ class Load:
 
     @property
     def is_train(self) -> bool:
+        """Whether the load is a train of forces (``axles``), not one force P."""
         return bool(self.axles)
 
     @property
@@ -271,6 +296,7 @@ class Case:
     # -- geometry -----------------------------------------------------------
     @property
     def length(self) -> float:
+        """The beam's length, the segments' sum, m."""
         return math.fsum(s.length for s in self.foundation)
 
     @property
@@ -294,16 +320,45 @@ class Case:
         return self.interfaces[0] if len(self.foundation) > 1 else 0.5 * self.length
 
     def to_left(self, position):
-        """Position relative to the first stiffness change -> from the left end."""
+        """Position relative to the first stiffness change -> from the left end.
+
+        Parameters
+        ----------
+        position : float or ndarray
+            m from the first change.
+
+        Returns
+        -------
+        float or ndarray
+            m from the left end.
+        """
         return position + self.origin
 
     def from_left(self, x):
+        """x from the left end -> relative to the first stiffness change (:meth:`to_left`'s inverse).
+
+        Parameters
+        ----------
+        x : float or ndarray
+            m from the left end.
+
+        Returns
+        -------
+        float or ndarray
+            m from the first change.
+        """
         return x - self.origin
 
     def leading_axle_range(self) -> tuple[float, float]:
         """The positions (from the first change) a run's leading axle may take: the beam, and
         for a train of forces also past the end it leaves by, as far as the train is long, while
-        its later axles are still on the beam (a 400 m train on a 20 m span is mostly there)."""
+        its later axles are still on the beam (a 400 m train on a 20 m span is mostly there).
+
+        Returns
+        -------
+        lo, hi : float
+            m from the first change.
+        """
         lo, hi = self.from_left(0.0), self.from_left(self.length)
         load = self.load
         if load is None or not load.is_train or load.vehicle is not None:
@@ -341,6 +396,7 @@ class Case:
 
     @property
     def homogeneous(self) -> bool:
+        """One uniform k along the whole beam."""
         return len({s.k for s in self.foundation}) == 1 and not self.graded
 
     @property
@@ -350,14 +406,27 @@ class Case:
 
     @property
     def k_max(self) -> float:
+        """The largest k anywhere, N/m^2."""
         return max(s.k_range[1] for s in self.foundation)
 
     @property
     def k_min(self) -> float:
+        """The smallest k anywhere, N/m^2."""
         return min(s.k_range[0] for s in self.foundation)
 
     def k_at(self, x_left) -> np.ndarray:
-        """The foundation modulus at x (from the left end; a boundary goes right), N/m^2."""
+        """The foundation modulus at x (from the left end; a boundary goes right), N/m^2.
+
+        Parameters
+        ----------
+        x_left : array_like
+            m from the left end.
+
+        Returns
+        -------
+        ndarray
+            N/m^2, like x_left.
+        """
         x = np.asarray(x_left, float)
         flat = x.reshape(-1)
         seg = self.segments_at(flat)
@@ -369,11 +438,33 @@ class Case:
         return out.reshape(x.shape)
 
     def segment_at(self, x_left: float) -> int:
-        """Index of the segment containing x (from the left end); a boundary goes right."""
+        """Index of the segment containing x (from the left end); a boundary goes right.
+
+        Parameters
+        ----------
+        x_left : float
+            m from the left end.
+
+        Returns
+        -------
+        int
+            The segment's index in ``foundation``.
+        """
         return int(self.segments_at(x_left))
 
     def segments_at(self, x_left):
-        """Vectorised :meth:`segment_at`: the segment index of every x (from the left end)."""
+        """Vectorised :meth:`segment_at`: the segment index of every x (from the left end).
+
+        Parameters
+        ----------
+        x_left : array_like
+            m from the left end.
+
+        Returns
+        -------
+        ndarray of int
+            Like x_left.
+        """
         x = np.asarray(x_left, float)
         return np.clip(np.searchsorted(self.edges, x, side="right") - 1, 0, len(self.foundation) - 1)
 
@@ -384,6 +475,18 @@ class Case:
 
     # -- load path ----------------------------------------------------------
     def require_load(self, what: str) -> Load:
+        """The case's load, or a CaseError saying that ``what`` needs one.
+
+        Parameters
+        ----------
+        what : str
+            What asks for it, for the message.
+
+        Returns
+        -------
+        Load
+            ``load``.
+        """
         if self.load is None:
             raise CaseError(f"load: missing section ({what} needs a [load])")
         return self.load
@@ -397,11 +500,25 @@ class Case:
 
     @property
     def load_exit_time(self) -> float:
+        """When the (leading) load leaves the beam at the load's speed, s from its entry."""
         end = self.length if self.load.direction > 0 else 0.0
         return abs(end - self.load_start) / self.load.v
 
     def time_at(self, position: float, v: float | None = None) -> float:
-        """Time at which the load stands at ``position`` (relative to the first change)."""
+        """Time at which the load stands at ``position`` (relative to the first change).
+
+        Parameters
+        ----------
+        position : float
+            m from the first change, on the load's path.
+        v : float, optional
+            m/s; default the load's.
+
+        Returns
+        -------
+        float
+            s from the entry.
+        """
         v = self.require_load("a load position").v if v is None else v
         travelled = (self.to_left(position) - self.load_start) * self.load.direction
         if travelled < -1e-12 * self.length:
@@ -412,15 +529,46 @@ class Case:
 
     def time_along(self, position: float, v: float) -> float:
         """When the load, travelling on past the beam's end if need be, reaches ``position``
-        (relative to the first change), s; negative behind the start."""
+        (relative to the first change), s; negative behind the start.
+
+        Parameters
+        ----------
+        position : float
+            m from the first change.
+        v : float
+            m/s.
+
+        Returns
+        -------
+        float
+            s from the entry.
+        """
         return (self.to_left(position) - self.load_start) * self.load.direction / v
 
     # -- derived physics ----------------------------------------------------
     def critical_velocities(self) -> list[float]:
-        """Steady-state critical velocity of each segment (m/s)."""
+        """Steady-state critical velocity of each segment (m/s).
+
+        Returns
+        -------
+        list of float
+            m/s, one per segment (of its k at the left end).
+        """
         return [critical_velocity(self.beam, s.k) for s in self.foundation]
 
     def with_load(self, **changes) -> "Case":
+        """The case with its load's fields changed.
+
+        Parameters
+        ----------
+        **changes
+            :class:`Load` fields and their new values.
+
+        Returns
+        -------
+        Case
+            A new case.
+        """
         from dataclasses import replace
         return replace(self, load=replace(self.load, **changes))
 

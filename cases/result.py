@@ -49,9 +49,17 @@ class RunResult:
 
     @property
     def snapshots(self) -> list[dict]:
+        """One {"position", "w"} per snapshot: the leading axle's position and w along x."""
         return [{"position": float(p), "w": row} for p, row in zip(self.positions, self.w)]
 
     def to_json(self) -> dict:
+        """The result as plain JSON data (``beamjump run --json``).
+
+        Returns
+        -------
+        dict
+            method, v, x, snapshots, numerics, convergence, warnings, runtime and (a vehicle) its trace.
+        """
         return {
             "method": self.method,
             "v": float(self.v),
@@ -111,7 +119,23 @@ class EnvelopeResult:
 
     def peak(self, which: str = "down", mask=None, quantity: str = "deflection") -> dict:
         """The largest value of ``down`` or ``up`` (within ``mask``) of the deflection, or of
-        the ``velocity`` or ``acceleration``: value, x, leading axle."""
+        the ``velocity`` or ``acceleration``: value, x, leading axle.
+
+        Parameters
+        ----------
+        which : {"down", "up"}, optional
+            The envelope.
+        mask : array_like of bool, optional
+            The points to look at (default: all).
+        quantity : {"deflection", "velocity", "acceleration"}, optional
+            Of which.
+
+        Returns
+        -------
+        dict
+            value (m, m/s or m/s^2), x (m from the first change) and lead (the leading axle's
+            position then).
+        """
         if quantity == "deflection":
             values, when = getattr(self, which), getattr(self, "when_" + which)
         else:
@@ -130,6 +154,18 @@ class EnvelopeResult:
         """The envelope :meth:`to_json` wrote, its grid ``data["x"]`` added (which ``to_json``
         leaves to the caller); the floats come back exactly.
 
+        Parameters
+        ----------
+        data : dict
+            :meth:`to_json`'s, with ``x``.
+
+        Returns
+        -------
+        EnvelopeResult
+            Equal to the one written.
+
+        Examples
+        --------
         >>> import numpy as np
         >>> e = EnvelopeResult("fem", 10.0, np.array([0.0, 1.0]), np.array([1e-3, 2e-3]), np.zeros(2),
         ...                    np.array([0.5, 1.5]), np.zeros(2), (0.0, 2.0))
@@ -145,6 +181,14 @@ class EnvelopeResult:
                    **{q: arrays(data[q]) if data.get(q) is not None else None for q in ("velocity", "acceleration")})
 
     def to_json(self) -> dict:
+        """The envelope as plain JSON data, without its grid x (the caller's to write once).
+
+        Returns
+        -------
+        dict
+            method, v, window, down, up, when_down, when_up, their peaks, runtime, numerics,
+            warnings and the rates if any.
+        """
         out = {"method": self.method, "v": float(self.v), "window": [float(w) for w in self.window],
                "down": np.asarray(self.down, float).tolist(), "up": np.asarray(self.up, float).tolist(),
                "when_down": np.asarray(self.when_down, float).tolist(),

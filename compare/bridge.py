@@ -192,7 +192,22 @@ def spot_check(case: Case, settings: dict, name: str, v: float) -> dict:
 
 
 def passage_item(case: Case, settings: dict, item) -> dict:
-    """A work item [train, v]: :func:`passage` (module-level: it runs on the workers)."""
+    """A work item [train, v]: :func:`passage` (module-level: it runs on the workers).
+
+    Parameters
+    ----------
+    case : cases.Case
+        The bridge.
+    settings : dict
+        The study's settings.
+    item : list
+        [train's name, v in m/s].
+
+    Returns
+    -------
+    dict
+        The passage's row.
+    """
     return passage(case, settings, *item)
 
 
@@ -270,7 +285,20 @@ class Bridge(study.Study):
 
     def expected(self, case: Case, settings: dict) -> int:
         """The items and the refinement's usual share: a peak between two coarse speeds adds the
-        2 REFINE - 2 fine speeds around it that are not coarse ones."""
+        2 REFINE - 2 fine speeds around it that are not coarse ones.
+
+        Parameters
+        ----------
+        case : cases.Case
+            The bridge.
+        settings : dict
+            :meth:`settings`'s.
+
+        Returns
+        -------
+        int
+            Passages.
+        """
         return len(self.items(case, settings)) + len(settings["trains"]) * (2 * REFINE - 2)
 
     @staticmethod
@@ -281,7 +309,22 @@ class Bridge(study.Study):
 
     def more(self, case: Case, settings: dict, rows: list[dict]) -> list:
         """Each train's speeds within one coarse step of its largest acceleration, on the grid
-        REFINE times finer (anchored at min_speed, so that a refined speed is found again)."""
+        REFINE times finer (anchored at min_speed, so that a refined speed is found again).
+
+        Parameters
+        ----------
+        case : cases.Case
+            The bridge.
+        settings : dict
+            :meth:`settings`'s.
+        rows : list of dict
+            Every passage so far.
+
+        Returns
+        -------
+        list
+            [train, v] items.
+        """
         fine = settings["speed_step"] / REFINE
         low, high = settings["min_speed"], settings["max_speed"]
         out = []

@@ -46,45 +46,241 @@ class Study:
     name: str = ""
     table: str = ""
 
+    def __init_subclass__(cls, **kwargs):
+        """A study's declarations are documented once, here: an override without a docstring
+        takes the protocol's (what it must do is the checklist's, how is its own code)."""
+        super().__init_subclass__(**kwargs)
+        for name, value in vars(cls).items():
+            protocol = getattr(Study, name, None)
+            target = value.__func__ if isinstance(value, (staticmethod, classmethod)) else value
+            if callable(target) and not getattr(target, "__doc__", None) and getattr(protocol, "__doc__", None):
+                target.__doc__ = protocol.__doc__
+
     def applies(self, case: Case) -> bool:
-        """Whether the case asks for this study (it has the study's table)."""
+        """Whether the case asks for this study (it has the study's table).
+
+        Parameters
+        ----------
+        case : cases.Case
+            The problem.
+
+        Returns
+        -------
+        bool
+            True if ``beamjump report`` runs it on the case.
+        """
         return self.table in case.extra
 
     def settings(self, case: Case, overrides: dict | None = None) -> dict:
+        """Checklist item 2: the study's table with ``overrides`` on top, checked.
+
+        Parameters
+        ----------
+        case : cases.Case
+            The problem; ``case.extra[table]`` its table.
+        overrides : dict, optional
+            The caller's values (the CLI's flags); None values are left out.
+
+        Returns
+        -------
+        dict
+            Plain JSON values.
+
+        Raises
+        ------
+        cases.CaseError
+            A bad value, the field and the value named.
+        """
         raise NotImplementedError
 
     def items(self, case: Case, settings: dict) -> list:
+        """Checklist item 3: the work items.
+
+        Parameters
+        ----------
+        case : cases.Case
+            The problem.
+        settings : dict
+            :meth:`settings`'s.
+
+        Returns
+        -------
+        list
+            JSON values, one log line each.
+        """
         raise NotImplementedError
 
     @staticmethod
     def key(item) -> str:
+        """The item's name in the log.
+
+        Parameters
+        ----------
+        item : object
+            One of :meth:`items`'.
+
+        Returns
+        -------
+        str
+            Unique among the items.
+        """
         return json.dumps(item)
 
-    compute = None  # compute(case, settings, item) -> dict, a module-level function
+    @staticmethod
+    def compute(case: Case, settings: dict, item) -> dict:
+        """Checklist item 4: one item's row (a module-level function, run in the workers).
+
+        Parameters
+        ----------
+        case : cases.Case
+            The problem.
+        settings : dict
+            :meth:`settings`'s.
+        item : object
+            One of :meth:`items`'.
+
+        Returns
+        -------
+        dict
+            The row, JSON.
+        """
+        raise NotImplementedError
 
     def more(self, case: Case, settings: dict, rows: list[dict]) -> list:
+        """Checklist item 5: the items a finished pass asks for (none by default).
+
+        Parameters
+        ----------
+        case : cases.Case
+            The problem.
+        settings : dict
+            :meth:`settings`'s.
+        rows : list of dict
+            Every row so far.
+
+        Returns
+        -------
+        list
+            Items; those already computed are not computed again.
+        """
         return []
 
     def expected(self, case: Case, settings: dict) -> int:
-        """How many items a fresh run computes, ``more``'s included (for a progress bar)."""
+        """How many items a fresh run computes, ``more``'s included (for a progress bar).
+
+        Parameters
+        ----------
+        case : cases.Case
+            The problem.
+        settings : dict
+            :meth:`settings`'s.
+
+        Returns
+        -------
+        int
+            Items.
+        """
         return len(self.items(case, settings))
 
     def findings(self, case: Case, settings: dict, rows: list[dict]) -> dict:
+        """Checklist item 6: what the study concludes.
+
+        Parameters
+        ----------
+        case : cases.Case
+            The problem.
+        settings : dict
+            :meth:`settings`'s.
+        rows : list of dict
+            Every item's row.
+
+        Returns
+        -------
+        dict
+            JSON, no inf or NaN.
+        """
         raise NotImplementedError
 
     def write(self, folder: Path, case: Case, settings: dict, rows: list[dict], found: dict) -> None:
+        """Checklist item 7: the CSV and figures, into ``folder`` (staged by :func:`run`).
+
+        Parameters
+        ----------
+        folder : pathlib.Path
+            Where.
+        case : cases.Case
+            The problem.
+        settings : dict
+            :meth:`settings`'s.
+        rows : list of dict
+            Every item's row.
+        found : dict
+            :meth:`findings`'.
+        """
         raise NotImplementedError
 
     def section(self, case: Case, settings: dict, found: dict) -> list[str]:
+        """Checklist item 8: the study's markdown.
+
+        Parameters
+        ----------
+        case : cases.Case
+            The problem.
+        settings : dict
+            :meth:`settings`'s.
+        found : dict
+            :meth:`findings`'.
+
+        Returns
+        -------
+        list of str
+            Lines.
+        """
         raise NotImplementedError
 
     def captions(self, found: dict) -> list[tuple[str, str]]:
+        """Checklist item 8: each figure :meth:`write` draws and its caption.
+
+        Parameters
+        ----------
+        found : dict
+            :meth:`findings`'.
+
+        Returns
+        -------
+        list of (str, str)
+            (file name, caption).
+        """
         return []
 
     def verdicts(self, found: dict) -> list[str]:
+        """Checklist item 9: the pass/fail verdicts of the validation the study carries.
+
+        Parameters
+        ----------
+        found : dict
+            :meth:`findings`'.
+
+        Returns
+        -------
+        list of str
+            "pass" or "fail" each (none by default).
+        """
         return []
 
     def unresolved(self, found: dict) -> dict:
+        """Checklist item 9: the settings that ran but could not resolve the problem.
+
+        Parameters
+        ----------
+        found : dict
+            :meth:`findings`'.
+
+        Returns
+        -------
+        dict
+            {method: [warnings]} (none by default).
+        """
         return {}
 
 

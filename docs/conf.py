@@ -44,12 +44,13 @@ html_title = f"beamjump {release}"
 html_theme_options = {"navigation_depth": 2, "show_toc_level": 2}
 myst_heading_anchors = 3
 numpydoc_show_class_members = False
-# Every public function of the reference documents each parameter and what it returns; the
-# dataclasses of the vocabulary document their fields as Attributes (their constructors take
-# exactly those). The classes' methods, listed on their pages, are not held to it yet.
+# Every public function and method of the reference documents each parameter and what it
+# returns; the dataclasses of the vocabulary document their fields as Attributes (their
+# constructors take exactly those). Methods are held to it where the reference lists them
+# (the method contract's and the prepared solver's); the others are not rendered.
 numpydoc_validation_checks = {"GL08", "PR01", "PR02", "RT01"}
 numpydoc_validation_exclude = {r"^cases\.(Case|Beam|Segment|Load|Damping|Run|RunResult|EnvelopeResult)$",
-                               r"^analytic\.modal\.ModeSet$", r"\.[A-Z]\w*\.\w+$"}
+                               r"^analytic\.modal\.ModeSet$", r"\.__init__$"}  # a dataclass's: its Attributes
 autodoc_default_options = {"members": False}
 autosummary_generate = True
 sphinx_gallery_conf = {
