@@ -8,7 +8,9 @@ Implementing one:
    table it reads (``case.extra[table]``).
 2. ``settings(case, overrides)``: the table's values, the caller's non-None ``overrides`` on
    top, checked (a :class:`cases.CaseError` naming the field and the value) and made of plain
-   JSON values. A log line made under other settings is not this study's: it is recomputed.
+   JSON values. A log line made under other settings is not this study's: it is recomputed
+   (``rows_depend_on(settings)`` may name the part of them a row depends on: lines made under
+   the same part are kept, and only the items asked for now are the rows).
 3. ``items(case, settings)``: the work items (JSON values), each computed once and kept as one
    log line; ``key(item)`` names it.
 4. ``compute``: a module-level function ``compute(case, settings, item) -> dict`` (it runs in
@@ -92,6 +94,22 @@ class Study:
             A bad value, the field and the value named.
         """
         raise NotImplementedError
+
+    def rows_depend_on(self, settings: dict) -> dict:
+        """The settings a row depends on (all, by default): a log line made under others is
+        recomputed; those left out (a design's target, its list of lengths) keep the rows.
+
+        Parameters
+        ----------
+        settings : dict
+            :meth:`settings`'s.
+
+        Returns
+        -------
+        dict
+            A part of them.
+        """
+        return settings
 
     def items(self, case: Case, settings: dict) -> list:
         """Checklist item 3: the work items.
@@ -358,7 +376,8 @@ def run(study: Study, case: Case, folder, overrides: dict | None = None, workers
     folder = check_folder(folder, "out")
     log = folder / f"{study.name}.jsonl"
     fingerprint = case.fingerprint()
-    done = read_log(log, settings, fingerprint) if resume else {}
+    depends = study.rows_depend_on(settings)
+    done = read_log(log, depends, fingerprint) if resume else {}
     if not resume and log.is_file():
         log.unlink()  # its rows may be another version's
     work = functools.partial(_compute, study.compute, settings)
@@ -374,7 +393,7 @@ def run(study: Study, case: Case, folder, overrides: dict | None = None, workers
             with open(log, "a") as fh:
                 for item, row in finished:
                     key = study.key(item)
-                    persist.append(fh, {"key": key, "settings": settings, "case": fingerprint, "row": row})
+                    persist.append(fh, {"key": key, "settings": depends, "case": fingerprint, "row": row})
                     done[key] = row
                     step(f"{case.name} {study.name} {key}")
         finally:
@@ -383,6 +402,10 @@ def run(study: Study, case: Case, folder, overrides: dict | None = None, workers
         if bar is not None:
             bar.total += len(todo)
     rows = list(done.values())
+    if depends != settings:  # a log kept across other settings may hold other items' rows
+        wanted = {study.key(item) for item in study.items(case, settings)} | \
+            {study.key(item) for item in study.more(case, settings, rows)}
+        rows = [row for key, row in done.items() if key in wanted]
     found = study.findings(case, settings, rows)
     text = json_text(found)  # made before anything is written: a value JSON cannot hold stops here
     with staged(folder) as stage:

@@ -207,7 +207,7 @@ def test_a_design_log_line_that_is_json_but_not_a_result_is_refused_by_its_numbe
     assert main(["design", "design_bridge_approach", "--v", "90", "--lengths", "0", "--out",
                  str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "design.jsonl: line 2 is not a design result" in err[0]
+    assert len(err) == 1 and "design.jsonl: line 2 is not a study's row" in err[0]
 
 
 # -- values -----------------------------------------------------------------------------------
@@ -245,4 +245,4 @@ def test_the_design_findings_json_is_made_before_anything_is_written(tmp_path, m
                     workers=1)
     folder = out / "design_bridge_approach"
     assert sorted(p.name for p in folder.iterdir()) == ["design.jsonl"]  # the resumable log alone
-    assert json.loads((folder / "design.jsonl").read_text().splitlines()[0])["length"] == 0.0
+    assert json.loads((folder / "design.jsonl").read_text().splitlines()[0])["row"]["length"] == 0.0

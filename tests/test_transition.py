@@ -271,6 +271,22 @@ def test_the_design_study_resumes_and_recomputes_what_other_speeds_made(tmp_path
     assert len(log.read_text().splitlines()) == 4
 
 
+def test_a_design_with_more_lengths_or_another_target_keeps_its_gradings_and_equals_a_fresh_one(tmp_path):
+    # a row depends on the speeds and the margin only (Design.rows_depend_on): a longer list of
+    # lengths computes just the new one, another target none, and the results are a fresh run's
+    path = design_file(tmp_path)
+    out, fresh = tmp_path / "out", tmp_path / "fresh"
+    run_design(str(path), [0.0, 5.0], ["linear"], [90.0], out=out, workers=1)
+    log = out / "tiny_design" / "design.jsonl"
+    more = run_design(str(path), [0.0, 5.0, 10.0], ["linear"], [90.0], out=out, workers=1, target=0.05)
+    assert len(log.read_text().splitlines()) == 3
+    assert more == run_design(str(path), [0.0, 5.0, 10.0], ["linear"], [90.0], out=fresh, workers=1, target=0.05)
+    found = json.loads((out / "tiny_design" / "findings.json").read_text())
+    assert found["target"] == 0.05 and [c[0] for c in found["amplification"]["linear@90:down"]] == [0.0, 5.0, 10.0]
+    fewer = run_design(str(path), [0.0, 10.0], ["linear"], [90.0], out=out, workers=1)
+    assert [r["length"] for r in fewer] == [0.0, 10.0] and len(log.read_text().splitlines()) == 3
+
+
 def test_the_design_command_writes_lengths_csv_and_figures(tmp_path, capsys):
     path = design_file(tmp_path)
     out = tmp_path / "out"

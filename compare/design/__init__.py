@@ -8,15 +8,14 @@ brings the amplification within 1 + target, and every pair of lengths where a lo
 worse (:mod:`.findings`).
 
 One concern a module: :mod:`.compute` (one grading at every speed, on a worker),
-:mod:`.findings`; the executors and the resumable log are the sweeps'
-(:mod:`compare.sweep.execute`, :mod:`compare.sweep.persist`): each finished grading is one
-line of ``design.jsonl``, so an interrupted study resumes where it stopped, and a line made
-with other speeds or margin is recomputed.
+:mod:`.findings`; the study is :class:`Design` on the Study protocol, whose executor and
+resumable log are every study's (:func:`compare.study.run`): each finished grading is one line
+of ``design.jsonl``, so an interrupted study resumes where it stopped, and a line made with
+other speeds or margin, or from an edited case, is recomputed.
 """
 from __future__ import annotations
 
 import csv
-import functools
 import io
 import math
 import time
@@ -25,14 +24,10 @@ from pathlib import Path
 from cases import CaseError, budget, load
 from cases.transition import parse_shape
 
-from .. import figures
-from ..io import check_folder, json_text, staged, write_atomic
-from ..progress import Progress
-from ..sweep import execute, persist
+from .. import figures, study
+from ..io import check_folder, write_atomic
 from . import compute
 from .findings import QUANTITIES, conclusions, findings
-
-LOG = "design.jsonl"
 DEFAULT_LENGTHS = (0.0, 5.0, 10.0, 20.0, 30.0)
 DEFAULT_SHAPES = ("linear", "cosine", "steps3")
 DEFAULT_TARGET = 0.10
@@ -83,69 +78,94 @@ def check_target(target) -> float:
     return _finite_positive(target, "target", "a finite positive fraction (0.1 = within 10 %)")
 
 
-def _key(item) -> str:
-    return f"{item[0]:g}|{compute.label(*item)}"
+class Design(study.Study):
+    """The design study on the Study protocol (:mod:`compare.study`): one item per grading
+    (length, shape, steps), each a row of every speed; :func:`compare.study.run` owns the log,
+    the workers and the outputs. CLI-only (``beamjump design``): no bundled case has a
+    ``[design]`` table, so ``beamjump report`` does not run it."""
+
+    name, table = "design", "design"
+
+    def settings(self, case, overrides=None) -> dict:
+        given = {k: v for k, v in (overrides or {}).items() if v is not None}
+        speeds = given.get("speeds")
+        if speeds is None:
+            speeds = sorted({run.v for run in case.runs})
+            if not speeds:
+                raise CaseError(f"v: case {case.name!r} has no [[runs]]; give the speeds (--v or --speeds)")
+        speeds = check_speeds(speeds)
+        margin = check_margin(given.get("margin", DEFAULT_MARGIN))
+        target = check_target(given.get("target", DEFAULT_TARGET))
+        shapes = list(given.get("shapes", DEFAULT_SHAPES))
+        items = gradings(given.get("lengths", DEFAULT_LENGTHS), shapes)
+        for length, shape, steps in items:  # every zone must fit the beam: refused before any work
+            compute.graded_case(case, length, shape, steps)
+        if case.damping.kind not in ("none", "viscous"):  # the reference is the steady state's beam
+            raise CaseError(f"damping: the design study's steady-state reference needs damping none or c, got "
+                            f"{case.damping.kind}")
+        budget.require_bytes(len(speeds) * BYTES_PER_SPEED, "v", f"{len(speeds)} speeds' tables and rows")
+        compute.size(case, items, speeds, margin)
+        return {"lengths": sorted({length for length, _, _ in items}), "shapes": shapes, "speeds": speeds,
+                "margin": margin, "target": target}
+
+    def rows_depend_on(self, settings: dict) -> dict:
+        """A grading's row depends on the speeds and the margin only: a log made for other
+        lengths, shapes or target keeps its gradings."""
+        return {"speeds": settings["speeds"], "margin": settings["margin"]}
+
+    def items(self, case, settings) -> list:
+        return [list(item) for item in gradings(settings["lengths"], settings["shapes"])]
+
+    @staticmethod
+    def key(item) -> str:
+        return f"{item[0]:g}|{compute.label(*item)}"
+
+    compute = staticmethod(compute.grading_item)
+
+    def findings(self, case, settings, rows) -> dict:
+        return findings(ordered(self, case, settings, rows), labels(settings["shapes"]), settings["speeds"],
+                        settings["target"])
+
+    def write(self, folder, case, settings, rows, found) -> None:
+        write_outputs(case, ordered(self, case, settings, rows), labels(settings["shapes"]), settings["speeds"],
+                      settings["target"], folder)
+
+    def section(self, case, settings, found) -> list[str]:
+        return conclusions(case, found, labels(settings["shapes"]), settings["speeds"])
+
+    def captions(self, found) -> list[tuple[str, str]]:
+        return [("design.png", "The amplification over the local steady state against the zone's length, per "
+                               "shape and speed.")]
 
 
-# What a line of the log holds: a finished grading (compute.grading) and the study's settings
-LOG_KEYS = {"length": (int, float), "shape": str, "rows": list, "speeds": list, "margin": (int, float)}
+STUDY = Design()
 
 
-def _read(log: Path, speeds, margin, case: str) -> dict:
-    """The gradings already done with these speeds and margin from the case whose fingerprint
-    is ``case`` (:meth:`cases.Case.fingerprint`: an edited case recomputes them). A line cut by an interruption
-    (not JSON) is recomputed; a JSON line that is not a grading is refused by its number, since
-    the log is then not this study's (or was edited), and resuming from it would mix them."""
-    done = {}
-    for n, res in persist.entries(log, "design log"):
-        if not isinstance(res, dict) or any(not isinstance(res.get(k), t) or isinstance(res.get(k), bool)
-                                            for k, t in LOG_KEYS.items()):
-            raise CaseError(f"{log}: line {n} is not a design result (a JSON object with "
-                            f"{', '.join(LOG_KEYS)}); remove the line or the file to recompute")
-        if res["speeds"] == list(speeds) and res["margin"] == margin and res.get("case") == case:
-            done[f"{res['length']:g}|{res['shape']}"] = res
-    return done
+def labels(shapes) -> list[str]:
+    """The shapes as the findings name them (``steps3``, ``linear``, ...)."""
+    return [compute.label(1.0, *parse_shape(s)) for s in shapes]
+
+
+def ordered(design: Design, case, settings: dict, rows: list[dict]) -> list[dict]:
+    """The gradings' rows in the order of the items (the log's may differ; a row names its
+    length and shape label as the item's key does)."""
+    by_key = {f"{r['length']:g}|{r['shape']}": r for r in rows}
+    return [by_key[design.key(item)] for item in design.items(case, settings)]
 
 
 def run_design(case_ref: str, lengths, shapes, speeds, margin: float = DEFAULT_MARGIN, out="designs",
-               workers: int = 2, scheduler=None, stream=None) -> list[dict]:
-    """Every grading at every speed, resuming from ``out/<case>/design.jsonl``."""
+               workers: int = 2, scheduler=None, stream=None, target: float = DEFAULT_TARGET) -> list[dict]:
+    """Every grading at every speed, resuming from ``out/<case>/design.jsonl``, with the outputs
+    (:func:`compare.study.run`): the gradings' rows in the order of the items."""
     case = load(case_ref)
-    items = gradings(lengths, shapes)
-    for length, shape, steps in items:  # every zone must fit the beam: refused before any work
-        compute.graded_case(case, length, shape, steps)
-    speeds = check_speeds(speeds)
-    margin = check_margin(margin)
-    if case.damping.kind not in ("none", "viscous"):  # the reference is the steady state's beam
-        raise CaseError(f"damping: the design study's steady-state reference needs damping none or c, got "
-                        f"{case.damping.kind}")
-    budget.require_bytes(len(speeds) * BYTES_PER_SPEED, "v", f"{len(speeds)} speeds' tables and rows")
-    compute.size(case, items, speeds, margin)
-    folder = check_folder(Path(out) / case.name, "out")
-    log = folder / LOG
-    fingerprint = case.fingerprint()
-    done = _read(log, speeds, margin, fingerprint)
-    tables = tuple(compute.steady_table(compute.graded_case(case, 0.0, "linear"), v) for v in speeds)
-    todo = [item for item in items if _key(item) not in done]
-    work = functools.partial(compute.grading, speeds=tuple(speeds), tables=tables, margin=margin)
-    bar = Progress(len(todo), stream)
-    folder.mkdir(parents=True, exist_ok=True)
-    finished = execute.rows(work, case_ref, todo, workers, scheduler)
-    try:
-        with open(log, "a") as fh:
-            for res in finished:
-                res |= {"speeds": speeds, "margin": margin, "case": fingerprint}
-                persist.append(fh, res)
-                done[f"{res['length']:g}|{res['shape']}"] = res
-                bar.step(f"{case.name} {res['shape']} {res['length']:g} m")
-    finally:
-        finished.close()
-    return [done[_key(item)] for item in items]
+    overrides = {"lengths": lengths, "shapes": shapes, "speeds": speeds, "margin": margin, "target": target}
+    settings, rows, _ = study.run(STUDY, case, Path(out) / case.name, overrides, workers, scheduler, stream)
+    return ordered(STUDY, case, settings, rows)
 
 
-def write_outputs(case, results, shapes, speeds, target, folder) -> dict:
-    """design.csv, the figures and findings.json into ``folder``; the findings' JSON text is
-    made before anything is written."""
+def write_outputs(case, results, shapes, speeds, target, folder) -> None:
+    """design.csv and the figures into ``folder`` (the study's staged folder: findings.json and
+    the report come with them, all together or not at all)."""
     folder = Path(folder)
     buf = io.StringIO()
     writer = csv.writer(buf)
@@ -155,35 +175,21 @@ def write_outputs(case, results, shapes, speeds, target, folder) -> dict:
         for r in res["rows"]:
             writer.writerow([res["length"], res["shape"], r["v"]] + [r[c] for q in QUANTITIES for c in (
                 q, f"{q}_at", f"amplification_{q}", f"amplification_{q}_at")])
-    found = findings(results, shapes, speeds, target)
-    found_text = json_text(found)
     write_atomic(folder / "design.csv", buf.getvalue())
     drawn = speeds if len(speeds) <= FIGURE_SPEEDS else [speeds[round(i * (len(speeds) - 1) / (FIGURE_SPEEDS - 1))]
                                                          for i in range(FIGURE_SPEEDS)]
     figures.design_lengths(folder / "design.png", case, results, shapes, drawn, target)
     if len(speeds) > FIGURE_SPEEDS:
         figures.design_speeds(folder / "design_speeds.png", case, results, target)
-    write_atomic(folder / "findings.json", found_text)
-    return found
 
 
 def main(case_ref, lengths=DEFAULT_LENGTHS, shapes=DEFAULT_SHAPES, speeds=None, target=DEFAULT_TARGET,
          margin=DEFAULT_MARGIN, out="designs", workers=2, scheduler=None) -> int:
     t0 = time.perf_counter()
     case = load(case_ref)
-    if speeds is None:
-        speeds = sorted({run.v for run in case.runs})
-        if not speeds:
-            raise CaseError(f"v: case {case.name!r} has no [[runs]]; give the speeds (--v or --speeds)")
-    target = check_target(target)
-    speeds, margin = check_speeds(speeds), check_margin(margin)
     check_folder(out, "out")
-    labels = [compute.label(1.0, *parse_shape(s)) for s in shapes]
-    results = run_design(case_ref, lengths, shapes, speeds, margin, out, workers, scheduler)
-    with staged(Path(out) / case.name) as stage:  # the outputs all together or not at all
-        found = write_outputs(case, results, labels, speeds, target, stage)
-        text = "\n".join(conclusions(case, found, labels, speeds, time.perf_counter() - t0)) + "\n"
-        write_atomic(stage / "design_report.md", text)
-    print(text)
+    overrides = {"lengths": lengths, "shapes": shapes, "speeds": speeds, "margin": margin, "target": target}
+    settings, _, found = study.run(STUDY, case, Path(out) / case.name, overrides, workers, scheduler)
+    print("\n".join(STUDY.section(case, settings, found)))
     print(f"design study written to {out}/{case.name}/ in {time.perf_counter() - t0:.1f} s")
     return 0

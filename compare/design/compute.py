@@ -95,11 +95,34 @@ def envelope_near_zone(case: Case, v: float, ready, x: np.ndarray):
         return ready.envelope(v, x=case.from_left(x))
 
 
-def grading(case_ref: str, item: tuple, speeds: tuple, tables: tuple, margin: float) -> dict:
+# The steady-state tables of the latest study in this process (a worker's items share them):
+# (the case's fingerprint, the speeds) -> one table per speed.
+_TABLES: dict = {}
+
+
+def steady_tables(case: Case, speeds) -> tuple:
+    """The steady state's tables at every speed (:func:`steady_table` on the case without its
+    zone), made once per process for one case and set of speeds."""
+    key = (case.fingerprint(), tuple(speeds))
+    if key not in _TABLES:
+        _TABLES.clear()
+        _TABLES[key] = tuple(steady_table(graded_case(case, 0.0, "linear"), v) for v in speeds)
+    return _TABLES[key]
+
+
+def grading_item(case: Case, settings: dict, item) -> dict:
+    """The design study's work item [length, shape, steps] (module-level: it runs on the
+    workers): :func:`grading` at the settings' speeds and margin."""
+    speeds = tuple(settings["speeds"])
+    return grading(case, tuple(item), speeds, steady_tables(case, speeds), settings["margin"])
+
+
+def grading(case_ref, item: tuple, speeds: tuple, tables: tuple, margin: float) -> dict:
     """Every speed of one grading ``item`` = (length, shape, steps): one row per speed with the
-    largest downward and upward w near the zone, where, and their amplifications."""
+    largest downward and upward w near the zone, where, and their amplifications (``case_ref``
+    a case or its name or path)."""
     length, shape, steps = item
-    case = graded_case(load(case_ref), length, shape, steps)
+    case = graded_case(case_ref if isinstance(case_ref, Case) else load(case_ref), length, shape, steps)
     ready, x = prepared(case, max(speeds)), near_zone(case, margin)
     k = case.k_at(x)
     rows = []

@@ -62,10 +62,12 @@ def findings(results: list[dict], shapes: list[str], speeds: list[float], target
     return out
 
 
-def conclusions(case, found: dict, shapes, speeds, elapsed: float) -> list[str]:
+def conclusions(case, found: dict, shapes, speeds) -> list[str]:
+    """The design report's markdown: per shape and speed, the zone length that keeps the
+    amplification within the target."""
     target = found["target"]
     L = [f"## {case.name}: design", "", case.title, "",
-         f"Study time {elapsed:.1f} s. Zone length that keeps the amplification over the local steady state "
+         f"Zone length that keeps the amplification over the local steady state "
          f"within {100 * target:g} % (interpolated between the studied lengths; '-' beyond the longest):", "",
          "| shape | v (m/s) | v (km/h) | downward: length (m) | upward: length (m) |", "|---|---|---|---|---|"]
     for shape in shapes:
