@@ -697,6 +697,8 @@ class GlobalModes(Method):
             raise NotApplicable(f"{METHOD}: traces of a graded case would need the staircase's Richardson "
                                 "on every sample; ask for an envelope or a run")
         count = mode_count(case, v, options)
+        # the modal coordinates and their velocities at every time, before any mode is found
+        budget.require_array((count, times.size, 2), "times", f"{count} modal coordinates at {times.size} times")
         ms = kept_modes(prepared, case, count).modes
         if options["static_correction"]:
             w = modal.field(ms, case, v, x, times, static=True)

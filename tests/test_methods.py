@@ -392,6 +392,15 @@ def test_a_trace_refuses_points_off_the_beam_a_train_and_a_method_without_traces
         methods.get("fem").prepare(SHORT[False], {}).trace(150.0, [0.0], [0.1])
 
 
+def test_a_trace_too_large_for_the_memory_budget_is_refused_before_any_mode_is_found(monkeypatch):
+    from cases import budget
+    ready = methods.get("global-modes").prepare(SHORT[False], {"modes": 5000})
+    monkeypatch.setenv(budget.BUDGET_ENV, "100M")
+    with pytest.raises(CaseError, match="^times: 5000 modal coordinates at 10000 times"):
+        ready.trace(150.0, [0.0], np.linspace(0.0, 0.5, 10000))
+    assert ready._store == {}
+
+
 def test_an_envelope_at_given_points_equals_the_envelope_on_the_grid_they_come_from():
     case, v = _train_of(SHORT[False], (0.0, 2.5, 17.5)), 150.0
     ready = methods.get("global-modes").prepare(case, {"points": 81, "modes": 150})
