@@ -424,6 +424,16 @@ def test_defaults_resolved_at_a_faster_speed_are_that_speed_s_modes_and_the_same
     assert np.array_equal(slow.w, given.w)
 
 
+def test_defaults_resolved_at_a_slower_speed_than_the_run_s_warn_and_record_it():
+    # resolve_at runs at any speed, but below the run's it may keep too few modes: the run's
+    # own resolution check (at its own speed) says so, on stderr and in the result
+    case = cases.load("case_study_1")
+    with pytest.warns(ResolutionWarning, match="modes are needed to resolve the deflection"):
+        r = methods.get("global-modes").solve(case, cases.Run(500.0, (0.0,)), {"points": 51, "resolve_at": 40.0})
+    assert any("modes are needed" in w for w in r.warnings)
+    assert not methods.get("global-modes").solve(case, cases.Run(500.0, (0.0,)), {"points": 51}).warnings
+
+
 def test_trains_that_differ_only_in_their_axles_share_one_store_and_its_numbers_are_a_fresh_call_s():
     # the registry's store is the case's structure's: the second train finds no modes and
     # reuses the first's unit solves at this speed, and its envelope is the one-call envelope's
