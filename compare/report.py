@@ -153,7 +153,8 @@ def case_report(case: Case, folder: Path, bar: Progress | None = None) -> dict:
     for s in STUDIES:  # each in a folder of its own (its log, CSV, figures, findings and section)
         if s.applies(case):
             settings, _, found = study.run(s, case, folder / s.name, workers=STUDY_WORKERS, progress=bar.step,
-                                           resume=False)  # a report's numbers are this code's, never a log's
+                                           resume=False,  # a report's numbers are this code's, never a log's
+                                           runs=results)  # what its runs already answer is not run again
             metrics[s.name] = {"settings": settings, "findings": found}
             for name, said in s.unresolved(found).items():  # fails like a run's (metrics["warnings"] is warned)
                 warned.setdefault(name, []).extend(said)

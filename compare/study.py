@@ -14,7 +14,9 @@ Implementing one:
 3. ``items(case, settings)``: the work items (JSON values), each computed once and kept as one
    log line; ``key(item)`` names it.
 4. ``compute``: a module-level function ``compute(case, settings, item) -> dict`` (it runs in
-   the workers, so it must be picklable), returning the item's row.
+   the workers, so it must be picklable), returning the item's row. ``answered(case, settings,
+   runs)``: the rows that runs the caller has already made hold (``beamjump report``'s own
+   runs: a study repeating them takes them instead); none by default.
 5. ``more(case, settings, rows)``: the items a finished pass asks for, such as a finer speed
    step around a resonance; :func:`run` computes them and asks again until none is new.
    None by default.
@@ -163,6 +165,28 @@ class Study:
             The row, JSON.
         """
         raise NotImplementedError
+
+    def answered(self, case: Case, settings: dict, runs: dict) -> dict:
+        """Checklist item 4: the rows the caller's runs already hold, by item key (none by
+        default). Each must be the row :meth:`compute` would return for its item: the same
+        registry run, made once.
+
+        Parameters
+        ----------
+        case : cases.Case
+            The problem.
+        settings : dict
+            :meth:`settings`'s.
+        runs : dict
+            {v: {method: cases.RunResult}}: runs of the case itself, at its runs' positions
+            (:func:`compare.methods.runs_for`), with the registry's options.
+
+        Returns
+        -------
+        dict
+            {key: row} of some of :meth:`items`'.
+        """
+        return {}
 
     def more(self, case: Case, settings: dict, rows: list[dict]) -> list:
         """Checklist item 5: the items a finished pass asks for (none by default).
@@ -331,7 +355,7 @@ def plain_settings(settings: dict) -> dict:
 
 
 def run(study: Study, case: Case, folder, overrides: dict | None = None, workers: int = 1, scheduler=None,
-        stream=None, progress=None, resume: bool = True) -> tuple[dict, list[dict], dict]:
+        stream=None, progress=None, resume: bool = True, runs: dict | None = None) -> tuple[dict, list[dict], dict]:
     """Every work item of ``study`` on ``case``, resuming from ``folder/<name>.jsonl``, and its
     outputs in ``folder`` (all together or none: :func:`compare.io.staged`).
 
@@ -357,6 +381,9 @@ def run(study: Study, case: Case, folder, overrides: dict | None = None, workers
     resume : bool
         Whether the log's rows are kept (False: every item is computed again and the log
         started afresh, as ``beamjump report`` does, whose numbers are this code's).
+    runs : dict, optional
+        {v: {method: cases.RunResult}} the caller has made of the case (``beamjump report``'s):
+        the items they answer (:meth:`Study.answered`) are taken from them, not computed again.
 
     Returns
     -------
@@ -387,15 +414,17 @@ def run(study: Study, case: Case, folder, overrides: dict | None = None, workers
     bar = None if progress is not None else Progress(len(todo), stream)
     step = progress or bar.step
     folder.mkdir(parents=True, exist_ok=True)
+    given = study.answered(case, settings, runs) if runs else {}
+    if given:
+        _log_given(log, study, case, depends, fingerprint, todo, given, done, step)
+        todo = [item for item in todo if study.key(item) not in done]
     while todo:
         finished = execute.rows(work, case, todo, workers, scheduler)
         try:
             with open(log, "a") as fh:
                 for item, row in finished:
-                    key = study.key(item)
-                    persist.append(fh, {"key": key, "settings": depends, "case": fingerprint, "row": row})
-                    done[key] = row
-                    step(f"{case.name} {study.name} {key}")
+                    _keep(fh, study.key(item), row, depends, fingerprint, done)
+                    step(f"{case.name} {study.name} {study.key(item)}")
         finally:
             finished.close()  # stops the workers now, whatever ended the loop
         todo = _more(study, case, settings, done)
@@ -413,6 +442,24 @@ def run(study: Study, case: Case, folder, overrides: dict | None = None, workers
         write_atomic(stage / "findings.json", text)
         write_atomic(stage / f"{study.name}_report.md", "\n".join(study.section(case, settings, found)) + "\n")
     return settings, rows, found
+
+
+def _log_given(log: Path, study: Study, case: Case, depends: dict, fingerprint: str, todo: list, given: dict,
+               done: dict, step) -> None:
+    """The items of ``todo`` that ``given`` answers, logged as computed ones are (each a step of
+    the progress)."""
+    with open(log, "a") as fh:
+        for item in todo:
+            key = study.key(item)
+            if key in given:
+                _keep(fh, key, given[key], depends, fingerprint, done)
+                step(f"{case.name} {study.name} {key} (the caller's run)")
+
+
+def _keep(fh, key: str, row: dict, depends: dict, fingerprint: str, done: dict) -> None:
+    """One row: a line of the log (:func:`read_log` reads it back) and an entry of ``done``."""
+    persist.append(fh, {"key": key, "settings": depends, "case": fingerprint, "row": row})
+    done[key] = row
 
 
 def _more(study: Study, case: Case, settings: dict, done: dict) -> list:

@@ -36,7 +36,11 @@ def compute(case: Case, settings: dict, item) -> dict:
     change), its run time and own error estimate."""
     theory, index, name = item
     v, positions = settings["runs"][index]
-    r = methods.run(under(case, theory), name, Run(v, tuple(positions)))
+    return _row(item, methods.run(under(case, theory), name, Run(v, tuple(positions))))
+
+
+def _row(item, r: RunResult) -> dict:
+    """An item's row from its run."""
     slopes = (r.extra or {}).get("slopes")  # the FE's nodal slopes: its own interpolation (resample)
     return {"item": list(item), "x": np.asarray(r.x, float).tolist(), "w": np.asarray(r.w, float).tolist(),
             "slopes": None if slopes is None else np.asarray(slopes, float).tolist(), "runtime_s": r.runtime_s,
@@ -84,6 +88,18 @@ class Theories(study.Study):
         return out
 
     compute = staticmethod(compute)
+
+    def answered(self, case: Case, settings: dict, runs: dict) -> dict:
+        """The case's own theory's items: the report's runs of the same methods at the same
+        speeds and positions (``under(case, case.beam.theory)`` is the case)."""
+        out = {}
+        for item in self.items(case, settings):
+            theory, index, name = item
+            v, positions = settings["runs"][index]
+            r = runs.get(v, {}).get(name)
+            if theory == case.beam.theory and r is not None and list(r.positions) == list(positions):
+                out[self.key(item)] = _row(item, r)
+        return out
 
     def findings(self, case: Case, settings: dict, rows: list[dict]) -> dict:
         done = {tuple(row["item"]): row for row in rows}

@@ -302,6 +302,23 @@ def test_the_report_runs_a_case_under_every_theory_and_judges_both_methods(tmp_p
         cases.from_dict({**d, "report": {"theories": "yes"}})
 
 
+def test_the_report_s_theory_study_takes_its_own_theory_from_its_runs_and_equals_a_fresh_study(tmp_path):
+    from compare import report, study, theories
+    d = case_dict([(40.0, 50e6)], v=120.0, P=100e3, runs=[{"v": 120.0, "positions": [-5.0, 5.0]}],
+                  tolerances={"displacement": 0.01}, report={"theories": True})
+    d["beam"] = dict(SLAB)
+    case = cases.from_dict(d)
+    metrics = report.case_report(case, tmp_path / "report")
+    found = metrics["theories"]["findings"]["runs"][0]["by_theory"]
+    # the Euler-Bernoulli rows are the report's runs themselves (one run: its whole run time)
+    for name in theories.METHODS:
+        assert found["euler-bernoulli"]["runtime_s"][name] == metrics["methods"][name]["runtime_s"]
+    _, _, fresh = study.run(theories.STUDY, case, tmp_path / "fresh", resume=False)
+    for theory, row in fresh["runs"][0]["by_theory"].items():
+        for key in ("peak_down", "peak_up", "own_error"):
+            assert row[key] == pytest.approx(found[theory][key], rel=1e-12), (theory, key)
+
+
 def test_general_junction_reduces_to_the_euler_bernoulli_one_without_rotary_inertia():
     from analytic.infinite import radiation_spectrum, theory_radiation_spectrum
     beam = cases.Beam(210e9, 6110e-8, 119.87, theory="rayleigh", A=1e9)  # J = mu I / A -> 0
