@@ -3,8 +3,8 @@
 Prints each method's run time at its defaults (modes and steps, or mesh and step, included),
 its user and system time, its steps, and the contact force's extremes more than 20 m from the
 ends; then the difference between the two methods' contact forces there, as a fraction of its
-range. Targets: each method
-under 5 s on this machine. ``python benchmarks/vehicles.py [METHOD...]`` (default both).
+range, and the FE march's floor: its banded stage solves alone. Targets (issue 30): the global
+modes under 5 s, the FE at most 40 s at its defaults. ``python benchmarks/vehicles.py [METHOD...]`` (default both).
 
 The FE marches this vehicle (on contact springs) by its Gauss-Legendre collocation
 (:mod:`fem.vehicle_collocation`, 23 879 steps); its Newmark march (``integrator = "newmark"``)
@@ -24,6 +24,8 @@ import warnings
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
+
+import numpy as np  # noqa: E402
 
 import cases  # noqa: E402
 from analytic import vehicle_modes  # noqa: E402
@@ -55,7 +57,7 @@ def main():
         (a, ta), (b, tb) = traces.items()
         diff = vehicles.force_difference(ta, tb, ends)
         print(f"{a} vs {b}: contact force within {diff:.2e} of its range (> 20 m from the ends)")
-    print("targets: each method under 5 s")
+    print("targets: global modes under 5 s, fem at most 40 s with its floor reported")
 
 
 def cpu_since(used) -> str:
@@ -82,14 +84,41 @@ def fast_settings(case, run, default, ends):
 
 
 def without_estimate(case, run, default, ends):
-    """The FE's march alone: its default run less the own estimate (the same run at 2 dt and on
-    meshes of 2 h and 4 h), as the bundled case and its report run it."""
+    """The FE's march alone: its default run less the own estimate (the same run at 2 dt, and at
+    2 dt on meshes of 2 h and 4 h), as the bundled case and its report run it."""
     t0 = time.perf_counter()
     alone = methods.solve(case, "fem", v=run.v, positions=run.positions, estimate=False)
     elapsed = time.perf_counter() - t0
     diff = vehicles.force_difference(default.vehicle, alone.vehicle, ends)
     print(f"fem without its own estimate ({alone.numerics['integrator']}): {elapsed:.1f} s, contact force "
           f"{diff:.1e} of its range from the default run's")
+    floor, per_step = banded_solves(case, run.v, alone.numerics["steps"])
+    print(f"  of which its stage systems' banded solves (the march's floor): {floor:.1f} s "
+          f"({1e6 * per_step:.0f} us a step, {alone.numerics['steps']} steps)")
+
+
+# Steps whose stage solves are timed (the march's own matrices and right-hand sides of its size).
+TIMED_STEPS = 2000
+
+
+def banded_solves(case, v, steps):
+    """(s, s a step) of the default FE march's banded solves alone: one per kept eigenvalue of
+    its Gauss-Legendre tableau a step (fem.collocation.StageMatrices.solve), timed over
+    TIMED_STEPS steps and scaled to ``steps``."""
+    from fem import solve as fem_solve
+    from fem.collocation import GaussLegendre, StageMatrices
+    from fem.vehicle import BAND
+    s = fem_solve.setup(case, v, {})
+    sysm = s.system
+    matrices = StageMatrices(GaussLegendre.of(s.stages), sysm.M, sysm.C, sysm.K, s.dt, BAND)
+    rhs = [np.random.default_rng(0).standard_normal(sysm.K.shape[0]) * (1.0 + 0.5j if mu.imag else 1.0)
+           for mu in matrices.mu]
+    t0 = time.perf_counter()
+    for _ in range(TIMED_STEPS):
+        for k, b in enumerate(rhs):
+            matrices.solve(k, b)
+    per_step = (time.perf_counter() - t0) / TIMED_STEPS
+    return per_step * steps, per_step
 
 
 if __name__ == "__main__":

@@ -52,6 +52,15 @@ STEP_ELEMENT_FRACTION = 0.25
 # 2h / 4h difference fits 4, which left the estimate at 0.96 x the true error.
 MAX_MESH_ORDER = 3.0
 MESH_SAFETY = 2.0
+# The mesh ladder's step, in steps dt of the run: its three meshes h, 2 h, 4 h march at the
+# time part's 2 dt, so that the h mesh's rung is the time part's run and the coarse meshes take
+# half the steps. Their differences are the mesh errors' plus the step error's change with the
+# mesh, (2 dt)^2 (c(h) - c(2 h)), small beside both. Measured on the bundled cases' 18 runs
+# (the vehicle's at 300 km/h) against the ladder at dt: the mesh part moved by 0.70 to 1.74
+# times itself, the whole estimate by -11 % (slab track, 240 m/s) to +16 % (HSLM-A1, 138.9
+# m/s), and a run with its estimate took 24 % less time (the estimate 0.9 to 1.5 runs instead
+# of 1.4 to 2.3).
+MESH_LADDER_STEP = 2
 
 # Newmark / HHT marches every load; the Gauss-Legendre collocation (fem.collocation) marches a
 # vehicle on contact springs, whose ringing needs its order (fem.vehicle_collocation).
@@ -81,8 +90,8 @@ OPTIONS = (
            maximum=ALPHA_RANGE[1]),
     Option("rates", "bool", False, "envelopes: also the velocity and acceleration envelopes (the march's own "
            "at the step ends)"),
-    Option("estimate", "bool", True, "own error estimate: the same run at 2 dt and on meshes of 2 h and 4 h "
-           "(costs about 1.25 runs)"),
+    Option("estimate", "bool", True, "own error estimate: the same run at 2 dt, and at 2 dt on meshes of 2 h "
+           "and 4 h (costs 0.9 to 1.5 runs)"),
     Option("integrator", "choice", None, "time integration: newmark (Newmark / HHT) or gauss-legendre "
            "(collocation of order 2 x stages; vehicles on contact springs) (default: gauss-legendre where it "
            "applies, else newmark)", choices=INTEGRATORS),
@@ -339,25 +348,25 @@ def _own_estimate(s: Setup, case: Case, v: float, times, w, prepared=None) -> fl
     """The FE's own error estimate as a fraction of the peak: time step plus mesh.
 
     Time: Newmark is second order, so the same run at 2 dt differs from this one by about 3
-    times its step error; the whole difference is taken. Mesh: the same dt on meshes of 2 h
-    and 4 h; with an error ~ h^p, err(h) ~ |w_h - w_2h| / (2^p - 1), p fitted from the two
-    differences within [1, MAX_MESH_ORDER] (see MAX_MESH_ORDER), times
-    MESH_SAFETY.
+    times its step error; the whole difference is taken. Mesh: meshes of 2 h and 4 h at that
+    same 2 dt (MESH_LADDER_STEP), against the 2 dt run on this mesh; with an error ~ h^p,
+    err(h) ~ |w_h - w_2h| / (2^p - 1), p fitted from the two differences within
+    [1, MAX_MESH_ORDER] (see MAX_MESH_ORDER), times MESH_SAFETY.
     """
     peak = np.abs(w).max()
     if peak == 0:
         return 0.0
-    coarse_dt, _, _ = _snapshots(s, case, v, 2 * s.dt, times)
+    coarse_dt, _, _ = _snapshots(s, case, v, MESH_LADDER_STEP * s.dt, times)
     time_part = np.abs(w - coarse_dt).max()
-    levels = []
+    levels = [coarse_dt]
     for factor in (2, 4):
         h = factor * s.h
         coarse = replace(s, h=h, system=kept_system(prepared, case, h, s.options))
-        wc, sc, _ = _snapshots(coarse, case, v, s.dt, times)
+        wc, sc, _ = _snapshots(coarse, case, v, MESH_LADDER_STEP * s.dt, times)
         levels.append(_on_nodes(s, coarse.mesh.x, wc, sc))
-    d1, d2 = np.abs(w - levels[0]).max(), np.abs(levels[0] - levels[1]).max()
+    d1, d2 = np.abs(levels[0] - levels[1]).max(), np.abs(levels[1] - levels[2]).max()
     order = ladder.fitted_order(d1, d2, 1.0, MAX_MESH_ORDER)
-    return float((time_part + np.abs(ladder.error(w, levels[0], order, MESH_SAFETY)).max()) / peak)
+    return float((time_part + np.abs(ladder.error(levels[0], levels[1], order, MESH_SAFETY)).max()) / peak)
 
 
 class FiniteElements(Method):
