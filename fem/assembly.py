@@ -108,7 +108,21 @@ def system(case: Case, mesh: Mesh, mass: str = "consistent", foundation: str = "
                   element=element)
 
 
-def to_banded(A: sp.spmatrix, bandwidth: int = 3) -> np.ndarray:
+# The upper band of the beam's matrices: two DOFs a node coupled to the next node's (Hermite
+# and Timoshenko elements, four DOFs an element), or a C2 cubic spline's four overlapping functions.
+BAND = 3
+
+
+def band_storage(A: sp.spmatrix) -> np.ndarray:
+    """A symmetric matrix of half-bandwidth BAND in BLAS's upper band storage, Fortran order (for
+    dsbmv), refused if an entry lies outside the band (the storage would drop it)."""
+    coo = A.tocoo()
+    if coo.nnz and np.abs(coo.col - coo.row).max() > BAND:
+        raise ValueError(f"fem: a matrix wider than the half-bandwidth {BAND}")
+    return np.asfortranarray(to_banded(A, BAND))
+
+
+def to_banded(A: sp.spmatrix, bandwidth: int = BAND) -> np.ndarray:
     """Upper banded storage for scipy.linalg.cholesky_banded: ab[u + i - j, j] = A[i, j]."""
     A = A.tocoo()
     keep = (A.col >= A.row) & (A.col - A.row <= bandwidth)

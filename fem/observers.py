@@ -40,11 +40,17 @@ class Snapshots:
             self._next += 1
 
 
+# Step ends an envelope keeps before folding them into its running extremes (a block is
+# ENVELOPE_BLOCK x nodes): a step then costs one copy, not a comparison and four masked writes.
+ENVELOPE_BLOCK = 256
+
+
 class Envelope:
     """The running maximum and minimum of w at every node (mesh.x) over the steps that end at
-    or after ``after`` (s), and the step-end times at which they occur; with ``rate`` 1 or 2
-    those of w's velocity or acceleration (the march's own, at the step ends), which the march
-    hands to :meth:`accelerate` for rate 2."""
+    or after ``after`` (s), and the step-end times at which they occur (the first, where a value
+    recurs); with ``rate`` 1 or 2 those of w's velocity or acceleration (the march's own, at the
+    step ends), which the march hands to :meth:`accelerate` for rate 2. The step ends are kept
+    in blocks and folded in a block at a time."""
 
     def __init__(self, sysm: System, after: float = 0.0, rate: int = 0):
         self.observe = sysm.observe
@@ -60,6 +66,9 @@ class Envelope:
         self.w_min = np.full(self.node_of.size, np.inf)
         self.t_max = np.zeros(self.node_of.size)
         self.t_min = np.zeros(self.node_of.size)
+        self._rows = np.empty((ENVELOPE_BLOCK, self.node_of.size))
+        self._times = np.empty(ENVELOPE_BLOCK)
+        self._kept = 0
 
     def start(self, u, v):
         """The initial state counts when the window opens at t = 0."""
@@ -76,13 +85,34 @@ class Envelope:
             self._record(t1, a_new)
 
     def _record(self, t, u):
-        w_now = u[self.wdofs] if self.observe is None else self.observe @ u
-        higher, lower = w_now > self.w_max, w_now < self.w_min
-        self.w_max[higher], self.t_max[higher] = w_now[higher], t
-        self.w_min[lower], self.t_min[lower] = w_now[lower], t
+        row = self._rows[self._kept]
+        if self.observe is None:
+            np.take(u, self.wdofs, out=row)
+        else:
+            row[:] = self.observe @ u
+        self._times[self._kept] = t
+        self._kept += 1
+        if self._kept == ENVELOPE_BLOCK:
+            self._fold()
+
+    def _fold(self):
+        """The kept step ends into the running extremes: a block's first extreme where it beats
+        the earlier blocks' (strictly: an earlier time is kept on a tie)."""
+        block, times = self._rows[:self._kept], self._times[:self._kept]
+        self._kept = 0
+        if block.shape[0] == 0:
+            return
+        cols = np.arange(block.shape[1])
+        for pick, best, when, beats in ((np.argmax, self.w_max, self.t_max, np.greater),
+                                        (np.argmin, self.w_min, self.t_min, np.less)):
+            row = pick(block, axis=0)
+            value = block[row, cols]
+            better = beats(value, best)
+            best[better], when[better] = value[better], times[row[better]]
 
     def nodal(self):
         """(w_max, w_min, t_max, t_min) at every node; constrained nodes keep w = 0."""
+        self._fold()
         out = [np.zeros(self.n_nodes) for _ in range(4)]
         for o, values in zip(out, (self.w_max, self.w_min, self.t_max, self.t_min)):
             o[self.node_of] = values

@@ -48,11 +48,9 @@ from scipy.linalg import blas, cholesky_banded, lapack
 
 from cases.vehicle import Profile
 
-from .assembly import to_banded
+from .assembly import BAND, band_storage, to_banded
 from .newmark import Coefficients, _initial_acceleration
 
-# The upper band of the beam's matrices (Hermite elements: two DOFs a node, four an element).
-BAND = 3
 
 
 @dataclass(frozen=True)
@@ -159,8 +157,8 @@ class VehicleMarch:
         self.chol = cholesky_banded(to_banded(Keff, BAND), lower=False)
         # M and C in the same banded storage: a step's products by BLAS's symmetric banded
         # matrix-vector product (scipy.sparse's dispatch costs more than the product here)
-        self.M_band = np.asfortranarray(to_banded(self.M, BAND))
-        self.C_band = np.asfortranarray(to_banded(self.C, BAND)) if self.C is not None else None
+        self.M_band = band_storage(self.M)
+        self.C_band = band_storage(self.C) if self.C is not None else None
         self.to_free = sysm.to_free
         # one cache of K_eff^-1's columns per axle: each crosses its own elements
         self.columns = [ContactColumns(self.chol, self.to_free, self.n) for _ in case.load.vehicle.offsets]

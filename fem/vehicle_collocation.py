@@ -44,9 +44,9 @@ import numpy as np
 import scipy.sparse.linalg
 from scipy.linalg import blas
 
-from .assembly import to_banded
 from .collocation import GaussLegendre, StageMatrices
-from .vehicle import BAND, VehicleHistory, axles_on_beam, contact_path
+from .assembly import BAND, band_storage
+from .vehicle import VehicleHistory, axles_on_beam, contact_path
 
 
 @dataclass(frozen=True)
@@ -134,8 +134,8 @@ class CollocationMarch:
         self.W, self.k_c, self.unilateral = vehicle.weight, vehicle.k_contact, vehicle.unilateral
         self.axles = A = len(vehicle.offsets)
         # C enters through the stage matrices alone (the stages' velocities are the unknowns)
-        self.M_band = np.asfortranarray(to_banded(sysm.M, BAND))
-        self.K_band = np.asfortranarray(to_banded(sysm.K, BAND))
+        self.M_band = band_storage(sysm.M)
+        self.K_band = band_storage(sysm.K)
         self.kept = range(rule.lam.size)
         self.P = rule.T * rule.lam  # (s, kept): T Lambda
         self.from_velocity = _real_where_real(rule, rule.ones)
