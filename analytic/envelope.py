@@ -153,9 +153,10 @@ def train_series(modes: modal.ModeSet, case: Case, v: float, x, t_first: float, 
             continue
         positions = unit.load_start + travel * own[on]
         # G itself as the deflection always had it; its derivatives along the load in one pass
-        G = [statics.green(case, positions, x)] + \
-            [travel**d * g for d, g in zip(range(1, rates + 1),
-                                           statics.green_along_load(case, positions, x, range(1, rates + 1)))]
+        G = [statics.green(case, positions, x)]
+        if rates:  # (the rates' own static solve, for unit forces standing at the points x)
+            G += [travel**d * g for d, g in zip(range(1, rates + 1),
+                                                statics.green_along_load(case, positions, x, range(1, rates + 1)))]
         G = [np.ascontiguousarray(g) for g in G]
         for d in range(rates + 1):
             share = np.ascontiguousarray((travel**d * modes.shapes(positions, d) / modes.omega2[:, None]).T)
