@@ -46,7 +46,7 @@ from scipy.linalg import cholesky_banded, lapack
 
 from cases.resolution import pade_phase_error  # noqa: F401 (the docstring example uses it)
 
-from .assembly import to_banded
+from .assembly import BAND, to_banded
 
 # The stage counts offered: 2 (order 4) and 3 (order 6).
 STAGES = (2, 3)
@@ -238,3 +238,80 @@ def _general_band(S: sp.spmatrix, band: int) -> np.ndarray:
     ab = np.zeros((3 * band + 1, S.shape[0]), complex)
     np.add.at(ab, (2 * band + S.row[keep] - S.col[keep], S.col[keep]), S.data[keep])
     return ab
+
+
+@dataclass(frozen=True)
+class StageStep:
+    """The transformed stages' coefficients for one step dt, per kept eigenvalue k (real
+    numbers where lambda_k is real, so that its stage and the arithmetic on it stay real):
+
+        S_k Vt_k = from_velocity_k M v_n - from_displacement_k K u_n + sum_j loading_kj g_j,
+        u_(n+1) = u_n + Re sum_k end_u_k Vt_k,   v_(n+1) = share v_n + Re sum_k end_v_k Vt_k,
+
+    (the module docstring's e_k, e_k mu_k, mu_k Tinv_kj, dt w_k (b^T T)_k, w_k (b^T A^-1 T)_k
+    and 1 - b^T A^-1 1, w_k the pair's weight), S_k = M + mu_k C + mu_k^2 K."""
+
+    from_velocity: list
+    from_displacement: list
+    loading: np.ndarray  # (kept, s)
+    end_u: list
+    end_v: list
+    share: float
+
+    @classmethod
+    def of(cls, rule: GaussLegendre, dt: float) -> "StageStep":
+        mu = rule.lam * dt
+        return cls(_real_where_real(rule, rule.ones), _real_where_real(rule, rule.ones * mu),
+                   mu[:, None] * rule.Tinv, _real_where_real(rule, dt * rule.weight * (rule.b @ rule.T)),
+                   _real_where_real(rule, rule.weight * (rule.b @ np.linalg.solve(rule.A, rule.T))),
+                   rule.end_velocity_share)
+
+
+def _real_where_real(rule: GaussLegendre, values) -> list:
+    """Per kept eigenvalue, its factor as a real number where the eigenvalue is real (weight 1):
+    its stage and the arithmetic on it then stay real."""
+    return [x.real if w == 1.0 else x for x, w in zip(values, rule.weight)]
+
+
+def march(sysm, load, dt: float, t_end: float, observers, stages: int, initial=None) -> int:
+    """Moving loads (``load.table``, as :func:`fem.newmark.march` takes them) over [0, t_end]
+    in steps dt by the s-stage collocation: the loads at the stage times t_n + c_i dt enter
+    every transformed stage's right-hand side (:class:`StageStep`), one banded solve per kept
+    eigenvalue a step. From rest, or from ``initial`` = (u, v) on the free DOFs; every
+    observer's ``step(t1, dt, u, v, u_new, v_new)`` after each step (snapshots by the cubic
+    Hermite interpolant of the step's ends, fourth order like two stages; the envelope at the
+    step ends). Returns the number of steps.
+
+    Its error falls by 5 to 11 a halving of the step, not 2^(2 s): the load's vector switches
+    elements as it crosses the nodes, a forcing the stage polynomials do not resolve. Its gain
+    over Newmark is the phase: 1/720 theta^5 a step for two stages against 1/12 theta^3, which
+    under a train's long passage sets Newmark's step (tests/test_fem.py, the train case file)."""
+    rule = GaussLegendre.of(stages)
+    matrices = StageMatrices(rule, sysm.M, sysm.C, sysm.K, dt, BAND)
+    coefficients = StageStep.of(rule, dt)
+    n = sysm.K.shape[0]
+    steps = int(np.ceil(t_end / dt - 1e-6))
+    stage_times = (np.arange(steps)[:, None] + rule.c[None, :]) * dt
+    index, value = load.table(stage_times.ravel())  # unused slots point at the sink n
+    index = index.reshape(steps, -1)
+    value = value.reshape(steps, stages, -1)
+    u, vel = (np.zeros(n), np.zeros(n)) if initial is None else (np.array(initial[0]), np.array(initial[1]))
+    for obs in observers:
+        if hasattr(obs, "start"):
+            obs.start(u, vel)
+    forces = [np.zeros(n + 1, complex if np.iscomplexobj(f) else float) for f in coefficients.from_velocity]
+    for k in range(steps):
+        Mv, Ku = sysm.M @ vel, sysm.K @ u
+        u_new, v_new = u.copy(), coefficients.share * vel
+        for j, force in enumerate(forces):
+            force[:] = 0.0
+            share = coefficients.loading[j] if force.dtype == complex else coefficients.loading[j].real
+            np.add.at(force, index[k], (share[:, None] * value[k]).ravel())  # several loads may share a DOF
+            rhs = coefficients.from_velocity[j] * Mv - coefficients.from_displacement[j] * Ku + force[:n]
+            stage = matrices.solve(j, rhs)
+            u_new += (coefficients.end_u[j] * stage).real
+            v_new += (coefficients.end_v[j] * stage).real
+        for obs in observers:
+            obs.step((k + 1) * dt, dt, u, vel, u_new, v_new)
+        u, vel = u_new, v_new
+    return steps

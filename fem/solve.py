@@ -31,11 +31,11 @@ from cases.model import THEORIES
 from cases.steady import entry_field
 from cases.vehicle import Trace, contact_frequency, passage_time
 
-from . import assembly, eigen, mesh as meshing, splines, vehicle, vehicle_collocation
+from . import assembly, collocation, eigen, mesh as meshing, splines, vehicle, vehicle_collocation
 from .collocation import STAGES
 from .loads import LOAD_KINDS, Delayed, LoadSet, MovingLoad
 from .newmark import ALPHA_RANGE, hht_parameters, integrate
-from .observers import Snapshots
+from .observers import Envelope, Snapshots
 
 METHOD = "fem"
 ELEMENTS = ("hermite", "spline")
@@ -63,10 +63,15 @@ MESH_SAFETY = 2.0
 MESH_LADDER_STEP = 2
 
 # Newmark / HHT marches every load; the Gauss-Legendre collocation (fem.collocation) marches a
-# vehicle on contact springs, whose ringing needs its order (fem.vehicle_collocation).
+# vehicle on contact springs by default, whose ringing needs its order (fem.vehicle_collocation),
+# and moving forces when asked (integrator = "gauss-legendre").
 NEWMARK, COLLOCATION = "newmark", "gauss-legendre"
 INTEGRATORS = (NEWMARK, COLLOCATION)
 COLLOCATION_STAGES = 3
+# The Gauss-Legendre step under moving forces: omega_c dt at most this, 126 step ends a free-wave
+# period, where the envelope is taken (a sampled extreme is short of the true one by at most
+# 1 - cos(pi / 126) = 3.1e-4 of the wave's amplitude); its phase error is far smaller.
+COLLOCATION_SAMPLING = 0.05
 
 OPTIONS = (
     Option("element", "choice", "hermite", "discretisation: Hermite cubics or C2 cubic B-splines",
@@ -75,7 +80,7 @@ OPTIONS = (
            "under a vehicle)", positive=True),
     Option("dt", "float", None, "time step, s (default: min(h / (4 v), 0.03 / omega_c), and under a vehicle "
            "at most 0.01 / its contact frequency; gauss-legendre: 0.3 (3 stages) or 0.1 (2 stages) / the contact "
-           "frequency, at most h / (4 v))",
+           "frequency, or 0.05 / omega_c under moving forces, at most h / (4 v))",
            positive=True),
     Option("dt_factor", "float", None, "time step as a multiple of h / v (instead of dt)", positive=True),
     Option("mass", "choice", "consistent", "mass matrix", choices=assembly.MASS),
@@ -93,8 +98,8 @@ OPTIONS = (
     Option("estimate", "bool", True, "own error estimate: the same run at 2 dt, and at 2 dt on meshes of 2 h "
            "and 4 h (costs 0.9 to 1.5 runs)"),
     Option("integrator", "choice", None, "time integration: newmark (Newmark / HHT) or gauss-legendre "
-           "(collocation of order 2 x stages; vehicles on contact springs) (default: gauss-legendre where it "
-           "applies, else newmark)", choices=INTEGRATORS),
+           "(collocation of order 2 x stages: moving forces, and vehicles on contact springs) (default: "
+           "gauss-legendre for a vehicle on contact springs, else newmark)", choices=INTEGRATORS),
     Option("stages", "int", None, f"gauss-legendre stages: 2 (order 4) or 3 (order 6) (default: {COLLOCATION_STAGES})",
            minimum=min(STAGES), maximum=max(STAGES)),
 )
@@ -138,22 +143,28 @@ def collocation_applies(case: Case) -> str | None:
     """None if the Gauss-Legendre march can carry the case's load, else why not."""
     vehicle = case.load.vehicle
     if vehicle is None:
-        return "it marches vehicles only (a constant force takes newmark)"
+        return None  # moving forces: fem.collocation.march
     if vehicle.rigid:
         return "a rigid contact's wheel rides on the beam's acceleration (give k_contact, or take newmark)"
     return None
 
 
 def default_collocation_step(case: Case, v: float, h: float, stages: int) -> float:
-    """The Gauss-Legendre march's dt: resolution.COLLOCATION_STEP_FRACTION[stages] / omega (the
-    contact's estimate), at most h / (4 v), and at most the free-wave step whose phase error per step is
-    Newmark's at the shared bound STEP_PERIOD_FRACTION / omega_c (C_1 0.03^3 = C_s theta^(2 s + 1))."""
+    """The Gauss-Legendre march's dt: resolution.COLLOCATION_STEP_FRACTION[stages] / omega (a
+    vehicle's contact estimate), at most h / (4 v), and at most the free-wave step whose phase error
+    per step is Newmark's at the shared bound STEP_PERIOD_FRACTION / omega_c (C_1 0.03^3 =
+    C_s theta^(2 s + 1)); and at most COLLOCATION_SAMPLING / omega_c for moving forces, whose
+    envelope is sampled at the step ends."""
     travel = STEP_ELEMENT_FRACTION * h / v if v > 0 else np.inf
     without = replace(case, load=replace(case.load, vehicle=None))
     theta = (resolution.pade_phase_error(1) * STEP_PERIOD_FRACTION**3 / resolution.pade_phase_error(stages)) \
         ** (1.0 / (2 * stages + 1))
+    if case.load.vehicle is None:
+        theta = min(theta, COLLOCATION_SAMPLING)
     free_wave = default_step_bound(without, v) * theta / STEP_PERIOD_FRACTION if v > 0 else np.inf
-    return float(min(travel, free_wave, resolution.COLLOCATION_STEP_FRACTION[stages] / contact_frequency(case)))
+    contact = resolution.COLLOCATION_STEP_FRACTION[stages] / contact_frequency(case) \
+        if case.load.vehicle is not None else np.inf
+    return float(min(travel, free_wave, contact))
 
 
 def default_time_step(case: Case, v: float, h: float) -> float:
@@ -272,7 +283,8 @@ def _integrator(case: Case, opts: dict) -> str:
     """The integrator asked for, or the default: Gauss-Legendre where it applies
     (:func:`collocation_applies`), else Newmark; settings of the other one refused."""
     why = collocation_applies(case) if case.load is not None else "the case has no load"
-    integrator = opts["integrator"] or (NEWMARK if why else COLLOCATION)
+    on_springs = why is None and case.load.vehicle is not None  # the default there; Newmark elsewhere
+    integrator = opts["integrator"] or (COLLOCATION if on_springs else NEWMARK)
     if integrator == COLLOCATION:
         if why:
             raise CaseError(f"numerics.{METHOD}.integrator: {COLLOCATION} cannot march this case: {why}; got "
@@ -325,6 +337,10 @@ def _march(s: Setup, case: Case, v: float, dt: float, times: np.ndarray):
                                     s.beta, s.gamma, s.options["alpha"])
         hist = snaps
         steps = history.steps
+    elif s.integrator == COLLOCATION:
+        hist = Snapshots(times, sysm.K.shape[0])
+        steps = collocation.march(sysm, s.moving_load(case, v), dt, float(times.max()) if times.size else 0.0,
+                                  [hist], s.stages, initial_state(s, case, v))
     else:
         hist = integrate(sysm, s.moving_load(case, v), dt, float(times.max()) if times.size else 0.0, times,
                          beta=s.beta, gamma=s.gamma, alpha=s.options["alpha"], initial=initial_state(s, case, v))
@@ -441,17 +457,48 @@ class FiniteElements(Method):
         if x is not None:  # its extremes are taken node by node as the march goes
             raise NotApplicable(f"{METHOD}: envelopes on its own nodes only (set element_size for their spacing)")
         s = setup(case, v, options, prepared)
-        hist = integrate(s.system, s.moving_load(case, v), s.dt, t_last, (), beta=s.beta, gamma=s.gamma,
-                         alpha=s.options["alpha"], initial=initial_state(s, case, v), envelope_from=t_first,
-                         rates=2 if s.options["rates"] else 0)
+        if s.integrator == COLLOCATION:
+            w_max, w_min, t_max, t_min, steps = _collocation_envelope(s, case, v, t_first, t_last)
+            rates = {}
+        else:
+            hist = integrate(s.system, s.moving_load(case, v), s.dt, t_last, (), beta=s.beta, gamma=s.gamma,
+                             alpha=s.options["alpha"], initial=initial_state(s, case, v), envelope_from=t_first,
+                             rates=2 if s.options["rates"] else 0)
+            w_max, w_min, t_max, t_min, steps = hist.w_max, hist.w_min, hist.t_max, hist.t_min, hist.steps
+            rates = {name: (hi, -lo, t_hi, t_lo) for name, (hi, lo, t_hi, t_lo) in hist.rates.items()}
         warned = resolution.element_size(case, v, float(s.mesh.h.max()), METHOD) + \
-            resolution.time_step(case, v, s.dt, METHOD) + resolution.envelope_rates(s.options["rates"], METHOD)
-        rates = {name: (w_max, -w_min, t_max, t_min) for name, (w_max, w_min, t_max, t_min) in hist.rates.items()}
-        return EnvelopeSolution(x=s.mesh.x, down=hist.w_max, up=-hist.w_min, t_down=hist.t_max, t_up=hist.t_min,
+            resolution.time_step(case, v, s.dt, METHOD) + resolution.envelope_rates(s.options["rates"], METHOD) + \
+            (_sampling(case, v, s.dt) if s.integrator == COLLOCATION else ())
+        return EnvelopeSolution(x=s.mesh.x, down=w_max, up=-w_min, t_down=t_max, t_up=t_min,
                                 warnings=warned, rates=rates,
-                                numerics={"element_size": float(s.mesh.h.max()), "dt": s.dt, "steps": hist.steps,
-                                          "element": s.options["element"],
+                                numerics={"element_size": float(s.mesh.h.max()), "dt": s.dt, "steps": steps,
+                                          "element": s.options["element"], "integrator": s.integrator,
                                           "axles": len(case.load.axle_set)})
+
+
+def _collocation_envelope(s: Setup, case: Case, v: float, t_first: float, t_last: float):
+    """(w_max, w_min, t_max, t_min, steps) at the nodes over t_first .. t_last, taken at the
+    Gauss-Legendre march's step ends (its rates are refused: the march has no step-end
+    acceleration)."""
+    if s.options["rates"]:
+        raise CaseError(f"numerics.{METHOD}.rates: the {COLLOCATION} march of moving forces gives w at its step "
+                        f"ends only (set integrator = {NEWMARK!r} for the velocity and acceleration envelopes), "
+                        "got true")
+    env = Envelope(s.system, t_first)
+    steps = collocation.march(s.system, s.moving_load(case, v), s.dt, t_last, [env], s.stages,
+                              initial_state(s, case, v))
+    return (*env.nodal(), steps)
+
+
+def _sampling(case: Case, v: float, dt: float) -> tuple[str, ...]:
+    """A Gauss-Legendre envelope sampled too coarsely at its step ends (COLLOCATION_SAMPLING)."""
+    omega = STEP_PERIOD_FRACTION / default_step_bound(replace(case, load=replace(case.load, vehicle=None)), v)
+    if omega * dt <= 2.0 * COLLOCATION_SAMPLING * (1 + 1e-9):
+        return ()
+    short = 1.0 - math.cos(0.5 * omega * dt)
+    return (f"{METHOD}: dt = {dt:g} s is {omega * dt:.3g} / omega_c of the free wave, and the {COLLOCATION} envelope "
+            f"is taken at the step ends: an extreme may be short by {short:.2g} of the wave's amplitude "
+            f"(dt = {COLLOCATION_SAMPLING / omega:.3g} s keeps it within {1.0 - math.cos(0.5 * COLLOCATION_SAMPLING):.1g})",)
 
 
 solve = FiniteElements().solve

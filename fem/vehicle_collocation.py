@@ -44,7 +44,7 @@ import numpy as np
 import scipy.sparse.linalg
 from scipy.linalg import blas
 
-from .collocation import GaussLegendre, StageMatrices
+from .collocation import GaussLegendre, StageMatrices, StageStep
 from .assembly import BAND, band_storage
 from .vehicle import VehicleHistory, axles_on_beam, contact_path
 
@@ -138,16 +138,14 @@ class CollocationMarch:
         self.K_band = band_storage(sysm.K)
         self.kept = range(rule.lam.size)
         self.P = rule.T * rule.lam  # (s, kept): T Lambda
-        self.from_velocity = _real_where_real(rule, rule.ones)
-        self.from_displacement = _real_where_real(rule, rule.ones * mu)
+        step = StageStep.of(rule, dt)
+        self.from_velocity, self.from_displacement = step.from_velocity, step.from_displacement
         # u_(n+1) = u_n + Re sum_k end_u_k Vt_k, v_(n+1) = share v_n + Re sum_k end_v_k Vt_k
-        self.end_u = _real_where_real(rule, dt * rule.weight * (rule.b @ rule.T))
-        self.end_v = _real_where_real(rule, rule.weight * (rule.b @ np.linalg.solve(rule.A, rule.T)))
-        self.share = rule.end_velocity_share
+        self.end_u, self.end_v, self.share = step.end_u, step.end_v, step.share
         # G's stage factors dt Re'(T_ik lambda_k mu_k Tinv_kj): (kept, s, s)
         self.factor = dt * rule.weight[:, None, None] * self.P.T[:, :, None] * \
             (mu[:, None, None] * rule.Tinv[:, None, :])
-        self.loading = mu[:, None] * rule.Tinv  # a stage force's share in Vt_k: mu_k Tinv_kj, (kept, s)
+        self.loading = step.loading  # a stage force's share in Vt_k: mu_k Tinv_kj, (kept, s)
         self.R = np.kron(self.own.R, np.eye(A))  # axle a's stage j to its stage i (stage-major, like G)
         self.eye = np.eye(stages * A)
 
@@ -278,12 +276,6 @@ def standing_equilibrium(sysm, mesh, case):
     state = np.zeros((1, 2 * m))
     state[0, :m] = rail
     return u, np.zeros_like(u), state
-
-
-def _real_where_real(rule: GaussLegendre, values) -> list:
-    """Per kept eigenvalue, its factor as a real number where the eigenvalue is real (weight 1):
-    its stage and the arithmetic on it then stay real."""
-    return [x.real if w == 1.0 else x for x, w in zip(values, rule.weight)]
 
 
 def _ends(paths, at_contacts, states, Mv, Cv, Kv, W, k_c, velocity_x, unilateral):

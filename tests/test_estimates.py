@@ -38,15 +38,6 @@ def truth(name, i):
     return methods.run(case, "global-modes", run, opts)
 
 
-# The one run whose estimate is more than 10 times its true error, stated, not hidden: HSLM-A1 on
-# case study 2 by the FE since the trains' geometry was corrected (issue 31). Measured: 10.6 and
-# 12.9 times (true 8.4e-4 and 9.9e-4 of the peak; 11.4 and 11.2 times while the mesh ladder
-# marched at dt, before fem.solve.MESH_LADDER_STEP). The FE's mesh part comes from meshes of 2 h
-# and 4 h (0.47 and 0.95 m), pre-asymptotic for the 50 axles' wave pattern: their fitted order
-# is 1.94 to 1.99 against the Hermite element's 3 to 4, so d1 / (2^p - 1) overstates the fine
-# mesh's error about 3 times (the time part, 2.7e-3, is the rest). A level at h / 2 instead of
-# 4 h would fit the order where it holds, at about twice the estimate's cost.
-EFFICIENCY = {("train_case_study_2", "fem"): 13.0}
 
 
 @pytest.mark.parametrize("name,i,method", CHECKS)
@@ -56,4 +47,4 @@ def test_own_estimate_bounds_the_true_error_within_a_factor_10(name, i, method):
     truth_run = truth(name, i)
     r = methods.run(case, method, run)
     error = np.abs(resample(r, truth_run.x) - truth_run.w).max() / np.abs(truth_run.w).max()
-    assert error <= r.convergence <= EFFICIENCY.get((name, method), 10.0) * error, (error, r.convergence)
+    assert error <= r.convergence <= 10.0 * error, (error, r.convergence)

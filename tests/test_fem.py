@@ -200,3 +200,54 @@ def test_the_stage_matrices_windowed_columns_are_the_whole_beams_solve_to_roundi
             whole[:, ~free] = 0.0
             assert window.values.shape[0] < n / 2  # a window, not the beam
             assert np.abs(window.at(np.arange(n)) - whole).max() < 1e-13 * np.abs(whole).max()
+
+
+# -- moving forces by the Gauss-Legendre collocation (integrator = "gauss-legendre") ---------
+
+def _collocated(case, run, **options):
+    return fem_solve.solve(case, run, {"estimate": False, "integrator": "gauss-legendre", **options})
+
+
+Run = cases.Run
+
+
+@pytest.mark.parametrize("stages", [2, 3])
+def test_collocation_of_a_moving_force_converges_to_the_mesh_s_limit_and_beats_newmark_at_its_step(stages):
+    """One mesh, one semi-discrete system: Newmark at a step 128 times shorter is its converged
+    solution (second order: 1e-7 of the peak from the run at half that step). The collocation's
+    error falls at least fourfold a halving; not by 2^(2 s), since the load's vector switches
+    elements as it crosses the nodes, a forcing the stage polynomials do not resolve (measured:
+    5.2, 5.0 for two stages, 11, 6.2 for three; fem/vehicle_collocation.py saw the same)."""
+    case = make_case([(30.0, 40e6), (30.0, 80e6)], v=120.0, damping={"c": 2e4})
+    run = Run(120.0, (-5.0, 2.0, 10.0))
+    h, coarse = 0.25, 2e-4
+    reference = fem_solve.solve(case, run, {"estimate": False, "element_size": h, "dt": coarse / 128}).w
+    newmark = fem_solve.solve(case, run, {"estimate": False, "element_size": h, "dt": coarse}).w
+    errors = [np.abs(_collocated(case, run, stages=stages, element_size=h, dt=coarse / 2**i).w - reference).max()
+              for i in range(3)]
+    assert errors[0] <= 0.5 * np.abs(newmark - reference).max()
+    assert errors[0] >= 4.0 * errors[1] >= 16.0 * errors[2]
+
+
+def test_collocation_of_a_train_meets_the_global_modes_within_the_mesh_s_error():
+    from analytic import global_modes
+    from compare import methods
+    from compare.metrics import resample
+    case = make_case([(40.0, 40e6), (40.0, 120e6)], v=100.0,
+                     load={"v": 100.0, "axles": [{"offset": 0.0, "P": 1e5}, {"offset": 3.0, "P": 1e5},
+                                                 {"offset": 17.5, "P": 1e5}]})
+    run = Run(100.0, (-3.0, 5.0, 30.0))
+    fe = _collocated(case, run, stages=2)
+    gm = methods.run(case, "global-modes", run, {"modes": 3 * global_modes.default_modes(case, 100.0)})
+    peak = np.abs(gm.w).max()
+    assert np.abs(resample(fe, gm.x) - gm.w).max() <= 3e-3 * peak
+    env = methods.get("fem").envelope(case, 100.0, {"integrator": "gauss-legendre", "stages": 2})
+    ref = methods.get("global-modes").envelope(case, 100.0)
+    assert abs(env.down.max() - ref.down.max()) <= 3e-3 * ref.down.max()
+
+
+def test_collocation_envelope_refuses_rates_by_name():
+    from compare import methods
+    case = make_case([(30.0, 40e6), (30.0, 80e6)], v=120.0)
+    with pytest.raises(CaseError, match=r"numerics\.fem\.rates: .*newmark"):
+        methods.get("fem").envelope(case, 120.0, {"integrator": "gauss-legendre", "rates": True})

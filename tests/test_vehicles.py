@@ -135,7 +135,7 @@ RIGID_OSCILLATOR = {k: v for k, v in OSCILLATOR.items() if k != "k_contact"}
 
 @pytest.mark.parametrize("vehicle,options,field,words", [
     (RIGID_OSCILLATOR, {"integrator": "gauss-legendre"}, "integrator", "rigid contact"),
-    (None, {"integrator": "gauss-legendre"}, "integrator", "vehicles only"),
+    (None, {"integrator": "gauss-legendre", "alpha": -0.1}, "alpha", "-0.1"),
     (OSCILLATOR, {"stages": 4}, "stages", "4"),
     (OSCILLATOR, {"stages": 1}, "stages", "1"),
     (OSCILLATOR, {"integrator": "newmark", "stages": 2}, "stages", "2"),
@@ -144,8 +144,8 @@ RIGID_OSCILLATOR = {k: v for k, v in OSCILLATOR.items() if k != "k_contact"}
     (OSCILLATOR, {"integrator": "runge-kutta"}, "integrator", "runge-kutta"),
 ])
 def test_fe_integrator_settings_that_do_not_fit_the_case_are_refused_by_name(vehicle, options, field, words):
-    """The Gauss-Legendre march takes vehicles on contact springs, its own stages (2 or 3)
-    and none of Newmark's settings; Newmark takes no stages."""
+    """The Gauss-Legendre march takes moving forces and vehicles on contact springs, its own
+    stages (2 or 3) and none of Newmark's settings; Newmark takes no stages."""
     case = vehicle_case(vehicle=vehicle) if vehicle is not None else constant_force_case(vehicle_case())
     with pytest.raises(CaseError, match=rf"numerics\.fem\.{field}:.*{re.escape(words)}"):
         methods.run(case, "fem", Run(100.0, (0.0,)), FAST["fem"] | options)
