@@ -3,7 +3,8 @@ bundled run (a vehicle case at its first speed), both computed here.
 
 For each run prints the time part |w - w(2 dt)|, the mesh part from meshes of 2 h and 4 h
 marched at dt (the ladder before fem.solve.MESH_LADDER_STEP) and at 2 dt (since), their fitted
-orders, the whole estimates, the FE's error against the global modes (on the FE's nodes), and
+orders, the whole estimates, the FE's difference from the global modes (theirs interpolated
+linearly onto the FE's nodes, which adds its own error on a coarse grid), and
 each march's time: the estimate's cost in runs, before and after. All fractions of the peak.
 ``python benchmarks/fem_estimate.py [CASE...]`` (default every bundled case with runs).
 """
