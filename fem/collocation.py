@@ -299,14 +299,16 @@ def march(sysm, load, dt: float, t_end: float, observers, stages: int, initial=N
     for obs in observers:
         if hasattr(obs, "start"):
             obs.start(u, vel)
-    forces = [np.zeros(n + 1, complex if np.iscomplexobj(f) else float) for f in coefficients.from_velocity]
+    # each stage force's share in Vt_k, real where lambda_k is (as StageStep keeps the others)
+    loading = [row if np.iscomplexobj(f) else row.real for row, f in zip(coefficients.loading,
+                                                                       coefficients.from_velocity)]
+    forces = [np.zeros(n + 1, row.dtype) for row in loading]  # the last slot: the sink of unused entries
     for k in range(steps):
         Mv, Ku = sysm.M @ vel, sysm.K @ u
         u_new, v_new = u.copy(), coefficients.share * vel
-        for j, force in enumerate(forces):
+        for j, (force, weights) in enumerate(zip(forces, loading)):
             force[:] = 0.0
-            share = coefficients.loading[j] if force.dtype == complex else coefficients.loading[j].real
-            np.add.at(force, index[k], (share[:, None] * value[k]).ravel())  # several loads may share a DOF
+            np.add.at(force, index[k], (weights[:, None] * value[k]).ravel())  # several loads may share a DOF
             rhs = coefficients.from_velocity[j] * Mv - coefficients.from_displacement[j] * Ku + force[:n]
             stage = matrices.solve(j, rhs)
             u_new += (coefficients.end_u[j] * stage).real
