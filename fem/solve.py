@@ -26,7 +26,7 @@ from scipy.interpolate import CubicHermiteSpline
 from cases import (Case, CaseError, EnvelopeSolution, Method, NotApplicable, Option, Solution, budget,
                    default_step_bound, ladder, load_wavenumber, resolution)
 from cases.model import STEP_PERIOD_FRACTION
-from cases.method import VEHICLE_OPTIONS, unit_case
+from cases.method import VEHICLE_OPTIONS, train_length, unit_case
 from cases.model import THEORIES
 from cases.steady import entry_field
 from cases.vehicle import Trace, contact_frequency, passage_time
@@ -202,6 +202,9 @@ WORK_PER_DOF = 64
 # float64 entries per step and axle of a vehicle's precomputed contact paths (element, DOFs,
 # shape functions and two derivatives, profile and its derivatives, at each stage and the end)
 PATH_PER_STEP_AXLE_STAGE = 48
+# Bytes per entry of the moving loads' precomputed vectors (a free-DOF index and its value, four
+# entries an axle at every step, or at every stage of a step)
+LOAD_TABLE_ITEM = 16
 
 
 def size(case: Case, v: float, h: float, dt: float, stages: int | None) -> None:
@@ -215,6 +218,12 @@ def size(case: Case, v: float, h: float, dt: float, stages: int | None) -> None:
         budget.require_array((steps + 1, axles, (stages or 1) + 1, PATH_PER_STEP_AXLE_STAGE),
                              "vehicle.offsets" if axles > 1 else "dt",
                              f"a vehicle's contact paths over {steps} steps of {dt:.3g} s for {axles} axles")
+    elif case.load is not None and v > 0:  # moving forces: their load vectors over the whole passage
+        steps = math.ceil((case.load_exit_time * case.load.v + train_length(case.load)) / v / dt)
+        axles = len(case.load.axle_set)
+        budget.require_array((steps + 1, stages or 1, 4 * axles), "dt",
+                             f"the moving loads' vectors over {steps} steps of {dt:.3g} s for {axles} axles",
+                             LOAD_TABLE_ITEM)
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,6 @@
 """Our FE model against closed forms computed here (never against analytic/)."""
 import ast
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -251,3 +252,14 @@ def test_collocation_envelope_refuses_rates_by_name():
     case = make_case([(30.0, 40e6), (30.0, 80e6)], v=120.0)
     with pytest.raises(CaseError, match=r"numerics\.fem\.rates: .*newmark"):
         methods.get("fem").envelope(case, 120.0, {"integrator": "gauss-legendre", "rates": True})
+
+
+def test_collocation_envelope_sampled_too_coarsely_warns_with_the_step_that_resolves_it():
+    from compare import methods
+    case = make_case([(30.0, 40e6), (30.0, 80e6)], v=120.0)
+    with pytest.warns(cases.ResolutionWarning, match="taken at the step ends"):
+        coarse = methods.get("fem").envelope(case, 120.0, {"integrator": "gauss-legendre", "dt": 1e-3})
+    assert any("step ends" in text for text in coarse.warnings)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", cases.ResolutionWarning)  # its default step samples finely enough
+        methods.get("fem").envelope(case, 120.0, {"integrator": "gauss-legendre"})

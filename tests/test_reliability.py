@@ -77,13 +77,15 @@ OVERSIZED = [
      "vehicle.offsets: "),
     (lambda p: ["run", "case_study_2", *GM, "--points", "100000000"], "points: "),
     (lambda p: ["run", "case_study_2", "--method", "fem", "--element-size", "1e-7"], "element_size: "),
+    (lambda p: ["run", "train_case_study_2", "--method", "fem", "--dt", "1e-9"], "dt: "),
     (lambda p: ["modes", "case_study_2", "--shapes", "10", "--samples", "1000000000"], "--samples: "),
 ]
 
 
 @pytest.mark.parametrize("argv, needle", OVERSIZED, ids=[
     "modes-count", "staircase", "design-speed-count", "design-speed-1e6", "envelope-window", "period-samples",
-    "transition-steps", "vehicle-train-global-modes", "vehicle-train-fem", "points", "element-size", "samples"])
+    "transition-steps", "vehicle-train-global-modes", "vehicle-train-fem", "points", "element-size", "fe-train-steps",
+    "samples"])
 def test_a_request_over_the_memory_budget_is_refused_before_it_allocates(tmp_path, argv, needle):
     status, err = capped(argv(tmp_path), tmp_path)
     assert status == 2, err[-3:]
