@@ -24,7 +24,7 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
 from cases import (Case, CaseError, EnvelopeSolution, Method, NotApplicable, Option, Solution, budget,
-                   default_step_bound, ladder, load_wavenumber, resolution)
+                   default_step_bound, free_wave_frequency, ladder, load_wavenumber, resolution)
 from cases.model import STEP_PERIOD_FRACTION
 from cases.method import VEHICLE_OPTIONS, train_length, unit_case
 from cases.model import THEORIES
@@ -501,7 +501,7 @@ def _collocation_envelope(s: Setup, case: Case, v: float, t_first: float, t_last
 
 def _sampling(case: Case, v: float, dt: float) -> tuple[str, ...]:
     """A Gauss-Legendre envelope sampled too coarsely at its step ends (COLLOCATION_SAMPLING)."""
-    omega = STEP_PERIOD_FRACTION / default_step_bound(replace(case, load=replace(case.load, vehicle=None)), v)
+    omega = free_wave_frequency(case, v)
     if omega * dt <= 2.0 * COLLOCATION_SAMPLING * (1 + 1e-9):
         return ()
     short = 1.0 - math.cos(0.5 * omega * dt)

@@ -1,5 +1,6 @@
 """Our FE model against closed forms computed here (never against analytic/)."""
 import ast
+import functools
 import warnings
 from pathlib import Path
 
@@ -212,18 +213,31 @@ def _collocated(case, run, **options):
 Run = cases.Run
 
 
-@pytest.mark.parametrize("stages", [2, 3])
-def test_collocation_of_a_moving_force_converges_to_the_mesh_s_limit_and_beats_newmark_at_its_step(stages):
-    """One mesh, one semi-discrete system: Newmark at a step 128 times shorter is its converged
-    solution (second order: 1e-7 of the peak from the run at half that step). The collocation's
-    error falls at least fourfold a halving; not by 2^(2 s), since the load's vector switches
-    elements as it crosses the nodes, a forcing the stage polynomials do not resolve (measured:
-    5.2, 5.0 for two stages, 11, 6.2 for three; fem/vehicle_collocation.py saw the same)."""
+@functools.lru_cache(maxsize=None)
+def _one_mesh_limit():
+    """(case, run, h, dt, reference, Newmark at dt) of the convergence test below, computed once
+    per worker (both stage counts share an xdist group): the 128-fold Newmark march is most of
+    its cost. (Starting the load on the beam instead of at its end would shorten it, but the
+    force's sudden arrival then limits every integrator's order, and the test would not see the
+    collocation's.)"""
     case = make_case([(30.0, 40e6), (30.0, 80e6)], v=120.0, damping={"c": 2e4})
     run = Run(120.0, (-5.0, 2.0, 10.0))
     h, coarse = 0.25, 2e-4
     reference = fem_solve.solve(case, run, {"estimate": False, "element_size": h, "dt": coarse / 128}).w
     newmark = fem_solve.solve(case, run, {"estimate": False, "element_size": h, "dt": coarse}).w
+    return case, run, h, coarse, reference, newmark
+
+
+@pytest.mark.xdist_group("collocation-limit")
+@pytest.mark.parametrize("stages", [2, 3])
+def test_collocation_of_a_moving_force_converges_to_the_mesh_s_limit_and_beats_newmark_at_its_step(stages):
+    """One mesh, one semi-discrete system: Newmark at a step 128 times shorter is its converged
+    solution (second order: 1e-7 of the peak from the run at half that step). The collocation's
+    error falls at least fourfold a halving; not by
+    2^(2 s), since the load's vector switches elements as it crosses the nodes, a forcing the
+    stage polynomials do not resolve (measured: 5.2, 5.0 for two stages, 11, 6.2 for three;
+    fem/vehicle_collocation.py saw the same)."""
+    case, run, h, coarse, reference, newmark = _one_mesh_limit()
     errors = [np.abs(_collocated(case, run, stages=stages, element_size=h, dt=coarse / 2**i).w - reference).max()
               for i in range(3)]
     assert errors[0] <= 0.5 * np.abs(newmark - reference).max()
@@ -263,3 +277,12 @@ def test_collocation_envelope_sampled_too_coarsely_warns_with_the_step_that_reso
     with warnings.catch_warnings():
         warnings.simplefilter("error", cases.ResolutionWarning)  # its default step samples finely enough
         methods.get("fem").envelope(case, 120.0, {"integrator": "gauss-legendre"})
+
+
+def test_the_cli_refuses_a_collocation_envelope_s_rates_in_one_line_with_exit_2(capsys):
+    from compare.cli import main
+    argv = ["run", "homogeneous_pinned", "--method", "fem", "--envelope", "--integrator", "gauss-legendre",
+            "--rates", "true"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "numerics.fem.rates" in err[0] and "newmark" in err[0], err
