@@ -166,20 +166,60 @@ def response(beam: Beam, k1, k2, c, v, P, x, times, omega_max=None, T=None, eta_
 
 def _radiation(B, r, Omega, times, x, left):
     """Re sum_k B_k exp(r x) exp(i Omega_k t) at every time, (T, X); exp(i Omega t) carries the
-    window's e^(eta t). The x factors are evaluated once for all times (chunks of points), and
-    the sum over frequencies and waves is one complex matrix product a chunk."""
+    window's e^(eta t). Each half sums its own two waves (:func:`_wave_sum`)."""
     times = np.atleast_1d(np.asarray(times, float))
     phase = np.exp(1j * Omega[None, :] * times[:, None])  # (T, N)
     R = np.zeros((times.size, x.size))
     for cols, idx in ((np.flatnonzero(left), [0, 1]), (np.flatnonzero(~left), [2, 3])):
         if cols.size:
             coef = (phase[:, :, None] * B[None, :, idx]).reshape(times.size, -1)  # (T, N * 2)
-            step = max(1, int(RADIATION_CHUNK // max(1, B.shape[0] * 2)))
-            for lo in range(0, cols.size, step):
-                c = cols[lo:lo + step]
-                E = np.exp(r[:, idx][:, :, None] * x[c][None, None, :]).reshape(-1, c.size)
-                R[:, c] = (coef @ E).real
+            R[:, cols] = _wave_sum(coef, r[:, idx].reshape(-1), x[cols])
     return R
+
+
+# Relative spread of a grid's spacings below which it is uniform for _wave_sum's factoring.
+UNIFORM_SPACING = 1e-9
+
+
+def _wave_sum(coef, rates, x) -> np.ndarray:
+    """Re sum_k coef[t, k] exp(rates_k x_p), (T, P), for waves that decay away from x = 0 on
+    the points' side (|exp(rates x)| <= 1 there).
+
+    The exponentials are the cost (frequencies x points of them). On a uniform grid, taken in
+    chunks of M points from the junction outwards, x = a_c + d_m with a_c a chunk's point
+    nearest the junction and d_m the same offsets for every chunk, so
+    exp(rates x) = exp(rates a_c) exp(rates d_m): K (C + M) exponentials instead of K P, with
+    C M >= P and M ~ sqrt(P), and the sum one matrix product of (coef exp(rates d_m)) by
+    exp(rates a_c). Both factors have modulus <= 1 (a_c and d_m point away from the
+    junction), so nothing overflows and the product loses one rounding. Any other grid takes
+    every exponential."""
+    order = np.argsort(np.abs(x), kind="stable")
+    xs = x[order]
+    T, K, P = coef.shape[0], rates.size, xs.size
+    M = max(1, int(np.ceil(np.sqrt(P))))
+    C = int(np.ceil(P / M))
+    gaps = np.diff(xs)
+    uniform = P >= 4 and bool(np.all(np.abs(gaps - gaps[0]) <= UNIFORM_SPACING * abs(gaps[0])))
+    out = np.empty((T, P))
+    if not uniform:
+        step = max(1, int(RADIATION_CHUNK // max(1, K)))
+        for lo in range(0, P, step):
+            E = np.exp(rates[:, None] * xs[None, lo:lo + step])
+            out[:, lo:lo + step] = (coef @ E).real
+    else:
+        offsets = xs[:M] - xs[0]  # the first chunk's: every chunk's, the grid being uniform
+        anchors = xs[::M]  # C of them
+        near = np.exp(rates[:, None] * anchors[None, :])  # (K, C)
+        far = np.exp(rates[:, None] * offsets[None, :])  # (K, M)
+        rows = max(1, int(RADIATION_CHUNK // max(1, K * M)))  # times a block: (rows M, K) complex
+        for lo in range(0, T, rows):
+            c = coef[lo:lo + rows]
+            scaled = (c[:, None, :] * far.T[None, :, :]).reshape(-1, K)  # (t M, K)
+            block = (scaled @ near).real.reshape(c.shape[0], M, C)  # [t, m, c]: point c M + m
+            out[lo:lo + rows] = block.transpose(0, 2, 1).reshape(c.shape[0], C * M)[:, :P]
+    result = np.empty_like(out)
+    result[:, order] = out
+    return result
 
 
 def _steady(beam: Beam, k1, k2, c, v, x, t):

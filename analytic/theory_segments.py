@@ -39,13 +39,21 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import scipy.linalg
 
 # Largest |r| h of a sub-member: T = expm(A h) then has entries within e^2 of one.
 SUBMEMBER_REACH = 1.0
 # Most doublings: a 1 km segment at sub-members of 0.1 mm.
 MAX_LEVELS = 24
 _SWAP = np.array([[0.0, 1.0], [1.0, 0.0]])
+# exp(X) by the [13/13] Pade approximant after scaling X by 2^-s, ||X 2^-s||_1 <= PADE_THETA:
+# the largest 1-norm at which its backward error stays below the unit roundoff (Higham 2005,
+# "The scaling and squaring method for the matrix exponential revisited", SIAM J. Matrix Anal.
+# Appl. 26, Table 2.3), with the numerator's coefficients b_j = (26 - j)! 13! / (26! j! (13 - j)!),
+# b_0 = 1 scaled to (26)! / 13! (ibid., eq. 2.2 with m = 13).
+PADE_THETA = 5.371920351148152
+PADE_13 = (64764752532480000.0, 32382376266240000.0, 7771770303897600.0, 1187353796428800.0,
+           129060195264000.0, 10559470521600.0, 670442572800.0, 33522128640.0, 1323241920.0,
+           40840800.0, 960960.0, 16380.0, 182.0, 1.0)
 # The state components (w, theta, M, V) each support fixes.
 BC_ROWS = {"pinned": (0, 2), "clamped": (0, 1), "free": (2, 3)}
 
@@ -100,6 +108,33 @@ def levels(EI, S, J, k, mu, length, omega2) -> np.ndarray:
     raise ValueError("theory segments: sub-members would be shorter than the double-precision limit")
 
 
+def transfer(A) -> np.ndarray:
+    """expm of every matrix of a batch (B, n, n), as array operations over the batch.
+
+    scipy.linalg.expm takes a batch one matrix at a time (a sub-member's 4 x 4 costs ~90 us
+    there, most of the global modes' time on a Rayleigh or Timoshenko beam). Here each is
+    scaled by 2^-s to 1-norm <= PADE_THETA, r = p(X) / p(-X) with p the [13/13] Pade
+    numerator (even and odd parts U, V: r = (V + U) / (V - U)), and squared s times back.
+    Agrees with scipy's within a few units of rounding (tests/test_theories.py).
+    """
+    A = np.asarray(A, float)
+    norm = np.abs(A).sum(axis=1).max(axis=1)
+    s = np.maximum(0, np.ceil(np.log2(np.maximum(norm, 1e-300) / PADE_THETA))).astype(int)
+    X = A * np.exp2(-s)[:, None, None]
+    b = PADE_13
+    eye = np.broadcast_to(np.eye(A.shape[-1]), A.shape)
+    X2 = X @ X
+    X4 = X2 @ X2
+    X6 = X4 @ X2
+    U = X @ (X6 @ (b[13] * X6 + b[11] * X4 + b[9] * X2) + b[7] * X6 + b[5] * X4 + b[3] * X2 + b[1] * eye)
+    V = X6 @ (b[12] * X6 + b[10] * X4 + b[8] * X2) + b[6] * X6 + b[4] * X4 + b[2] * X2 + b[0] * eye
+    R = np.linalg.solve(V - U, V + U)
+    for level in range(1, int(s.max(initial=0)) + 1):
+        more = s >= level
+        R[more] = R[more] @ R[more]
+    return R
+
+
 def _submember(T) -> np.ndarray:
     T11, T12, T21, T22 = T[:, :2, :2], T[:, :2, 2:], T[:, 2:, :2], T[:, 2:, 2:]
     eye = np.broadcast_to(np.eye(2), T11.shape)
@@ -118,35 +153,46 @@ _DOUBLED_UNITS = 8.0 / np.outer([1.0, 2.0, 1.0, 2.0], [1.0, 2.0, 1.0, 2.0])
 
 
 def _double(K) -> tuple[np.ndarray, np.ndarray]:
-    """Two equal members in a row -> one, its middle node condensed; and s{D} of that node."""
+    """Two equal members in a row -> one, its middle node condensed; and s{D} of that node.
+
+    D = C + A is the middle node's symmetric 2 x 2 stiffness: its inverse by cofactors (forward
+    stable for 2 x 2), and its negative eigenvalues by Sylvester's inertia, 1 where det D < 0,
+    else 2 where D_00 < 0, else 0 (one call per level for the whole batch: a LAPACK call per
+    2 x 2 cost more than the arithmetic).
+    """
     A, B, C = K[:, :2, :2], K[:, :2, 2:], K[:, 2:, 2:]
     D = C + A
+    det = D[:, 0, 0] * D[:, 1, 1] - D[:, 0, 1] * D[:, 1, 0]
+    if np.any(det == 0.0):  # a middle node exactly at a clamped frequency: as LAPACK refuses it
+        raise np.linalg.LinAlgError("theory segments: singular middle node")
+    inverse = np.empty(D.shape)
+    inverse[:, 0, 0], inverse[:, 1, 1] = D[:, 1, 1], D[:, 0, 0]
+    inverse[:, 0, 1], inverse[:, 1, 0] = -D[:, 0, 1], -D[:, 1, 0]
+    inverse /= det[:, None, None]
     Bt = np.swapaxes(B, 1, 2)
-    X = np.linalg.solve(D, np.concatenate([Bt, B], axis=2))
-    DBt, DB = X[:, :, :2], X[:, :, 2:]
+    DBt, DB = inverse @ Bt, inverse @ B
     out = np.empty(K.shape)
     out[:, :2, :2] = A - B @ DBt
     out[:, :2, 2:] = -B @ DB
     out[:, 2:, :2] = -Bt @ DBt
     out[:, 2:, 2:] = C - Bt @ DB
     out *= _DOUBLED_UNITS
-    return 0.5 * (out + np.swapaxes(out, 1, 2)), (np.linalg.eigvalsh(D) < 0).sum(axis=1)
+    negative = np.where(det < 0.0, 1, np.where(D[:, 0, 0] < 0.0, 2, 0))
+    return 0.5 * (out + np.swapaxes(out, 1, 2)), negative
 
 
 def stiffness(EI, S, J, k, mu, length, omega2) -> tuple[np.ndarray, np.ndarray]:
     """The segment's dynamic stiffness (B, 4, 4) in units of EI / l^3 on (w, l theta), and J0 (B,)."""
     omega2 = np.atleast_1d(np.asarray(omega2, float))
     L = levels(EI, S, J, k, mu, length, omega2)
-    K = np.empty((omega2.size, 4, 4))
+    # every frequency's sub-member at once, then the doublings level by level: frequency b
+    # joins at level max(L) - L_b, so that all end together (one call per level, not per depth)
+    K = _submember(transfer(state_matrix(EI, S, J, k, mu, omega2, length / 2.0**L)))
+    K = 0.5 * (K + np.swapaxes(K, 1, 2))
     J0 = np.zeros(omega2.size, int)
-    for depth in np.unique(L):
-        sel = np.flatnonzero(L == depth)
-        h = length / 2.0**depth
-        Ks = _submember(scipy.linalg.expm(state_matrix(EI, S, J, k, mu, omega2[sel], h)))
-        Ks = 0.5 * (Ks + np.swapaxes(Ks, 1, 2))
-        count = np.zeros(sel.size, int)
-        for _ in range(depth):
-            Ks, negative = _double(Ks)
-            count = 2 * count + negative
-        K[sel], J0[sel] = Ks, count
+    deepest = int(L.max(initial=0))
+    for level in range(deepest):
+        sel = np.flatnonzero(L >= deepest - level)
+        K[sel], negative = _double(K[sel])
+        J0[sel] = 2 * J0[sel] + negative
     return K, J0

@@ -100,3 +100,19 @@ def test_refusals():
         infinite.solve(cases.load("case_study_1"), cases.Run(377.3, (0.0,)))
     with pytest.raises(CaseError, match="infinite.*two segments"):
         infinite.solve(make_case([(10.0, 1e6)] * 3), cases.Run(10.0, (0.0,)))
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_the_factored_wave_sum_on_a_uniform_grid_equals_every_exponential_taken(side):
+    # waves decaying away from the junction on the points' side, as radiation_spectrum keeps
+    rng = np.random.default_rng(3)
+    rates = -side * (rng.uniform(0.01, 3.0, 40) + 1j * rng.uniform(-5.0, 5.0, 40))
+    coef = rng.standard_normal((3, 40)) + 1j * rng.standard_normal((3, 40))
+    x = side * np.linspace(0.0, 37.0, 203)
+    direct = (coef @ np.exp(rates[:, None] * x[None, :])).real
+    assert np.abs(infinite._wave_sum(coef, rates, x) - direct).max() <= 1e-13 * np.abs(direct).max()
+    scattered = side * np.sort(rng.uniform(0.0, 37.0, 50))  # no common spacing: every exponential
+    direct = (coef @ np.exp(rates[:, None] * scattered[None, :])).real
+    assert np.abs(infinite._wave_sum(coef, rates, scattered) - direct).max() <= 1e-13 * np.abs(direct).max()
+    shuffled = rng.permutation(x.size)  # any order of the same points: the same sums
+    assert np.array_equal(infinite._wave_sum(coef, rates, x[shuffled]), infinite._wave_sum(coef, rates, x)[:, shuffled])

@@ -7,7 +7,9 @@ import pytest
 from scipy.optimize import minimize_scalar
 
 import cases
-from analytic import global_modes, homogeneous, pinned, theory_statics
+import scipy.linalg
+
+from analytic import global_modes, homogeneous, pinned, theory_segments, theory_statics
 from cases import CaseError, NotApplicable, Run
 from cases.dispersion import critical_velocity
 from compare.metrics import resample
@@ -190,6 +192,26 @@ def two_segment(theory, supports=("pinned", "pinned"), v=150.0):
     d = case_dict([(40.0, 30e6), (40.0, 120e6)], supports=supports, v=v, P=100e3)
     d["beam"] = dict(SLAB, theory=theory)
     return cases.from_dict(d)
+
+
+@pytest.mark.parametrize("scale", [1e-3, 0.3, 1.0, 2.5, 20.0])
+def test_the_batched_transfer_matrix_equals_scipy_s_expm_matrix_by_matrix(scale):
+    # the sub-members' state matrices have 1-norms near 1 (|r| h <= 1); 20 needs 3 squarings
+    rng = np.random.default_rng(7)
+    A = scale * rng.standard_normal((64, 4, 4)) / 4.0
+    ours = theory_segments.transfer(A)
+    theirs = np.stack([scipy.linalg.expm(a) for a in A])
+    # the exponential's condition number grows with the norm of a non-normal matrix
+    assert np.abs(ours - theirs).max() <= 1e-14 * max(1.0, scale) ** 2 * np.abs(theirs).max()
+
+
+def test_the_transfer_matrix_of_a_rotation_generator_is_the_rotation():
+    angle = np.array([0.1, 1.0, 7.0, 40.0])  # 40 rad: 3 squarings
+    A = np.zeros((angle.size, 2, 2))
+    A[:, 0, 1], A[:, 1, 0] = angle, -angle
+    R = theory_segments.transfer(A)
+    assert np.allclose(R[:, 0, 0], np.cos(angle), rtol=0, atol=1e-13 * angle.max())
+    assert np.allclose(R[:, 0, 1], np.sin(angle), rtol=0, atol=1e-13 * angle.max())
 
 
 @pytest.mark.parametrize("theory", ["rayleigh", "timoshenko"])
