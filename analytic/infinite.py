@@ -31,7 +31,7 @@ import numpy as np
 from cases import Beam, Method, Option, Solution
 from cases.model import THEORIES
 
-from . import steady_state
+from . import steady_state, uniform_grid
 from .options import POINTS
 
 METHOD = "infinite"
@@ -177,46 +177,32 @@ def _radiation(B, r, Omega, times, x, left):
     return R
 
 
-# Relative spread of a grid's spacings below which it is uniform for _wave_sum's factoring.
-UNIFORM_SPACING = 1e-9
-
-
 def _wave_sum(coef, rates, x) -> np.ndarray:
     """Re sum_k coef[t, k] exp(rates_k x_p), (T, P), for waves that decay away from x = 0 on
     the points' side (|exp(rates x)| <= 1 there).
 
-    The exponentials are the cost (frequencies x points of them). On a uniform grid, taken in
-    chunks of M points from the junction outwards, x = a_c + d_m with a_c a chunk's point
-    nearest the junction and d_m the same offsets for every chunk, so
-    exp(rates x) = exp(rates a_c) exp(rates d_m): K (C + M) exponentials instead of K P, with
-    C M >= P and M ~ sqrt(P), and the sum one matrix product of (coef exp(rates d_m)) by
-    exp(rates a_c). Both factors have modulus <= 1 (a_c and d_m point away from the
-    junction), so nothing overflows and the product loses one rounding. Any other grid takes
-    every exponential."""
-    order = np.argsort(np.abs(x), kind="stable")
+    The exponentials are the cost (frequencies x points of them). On a uniform grid they are
+    factored (:func:`analytic.uniform_grid.factored_exponentials`): exp(rates x_(c M + m)) =
+    near[k, c] far[k, m], and the sum over waves is one matrix product of (coef far) by near.
+    Any other grid takes every exponential."""
+    T, K, P = coef.shape[0], rates.size, x.size
+    order = np.argsort(x, kind="stable")
     xs = x[order]
-    T, K, P = coef.shape[0], rates.size, xs.size
-    M = max(1, int(np.ceil(np.sqrt(P))))
-    C = int(np.ceil(P / M))
-    gaps = np.diff(xs)
-    uniform = P >= 4 and bool(np.all(np.abs(gaps - gaps[0]) <= UNIFORM_SPACING * abs(gaps[0])))
     out = np.empty((T, P))
-    if not uniform:
+    if not uniform_grid.is_uniform(xs):
         step = max(1, int(RADIATION_CHUNK // max(1, K)))
         for lo in range(0, P, step):
-            E = np.exp(rates[:, None] * xs[None, lo:lo + step])
-            out[:, lo:lo + step] = (coef @ E).real
+            out[:, lo:lo + step] = (coef @ np.exp(rates[:, None] * xs[None, lo:lo + step])).real
     else:
-        offsets = xs[:M] - xs[0]  # the first chunk's: every chunk's, the grid being uniform
-        anchors = xs[::M]  # C of them
-        near = np.exp(rates[:, None] * anchors[None, :])  # (K, C)
-        far = np.exp(rates[:, None] * offsets[None, :])  # (K, M)
+        near, far, tail = uniform_grid.factored_exponentials(rates, 0.0, xs)
+        C, M = near.shape[1], far.shape[1]
         rows = max(1, int(RADIATION_CHUNK // max(1, K * M)))  # times a block: (rows M, K) complex
         for lo in range(0, T, rows):
             c = coef[lo:lo + rows]
             scaled = (c[:, None, :] * far.T[None, :, :]).reshape(-1, K)  # (t M, K)
             block = (scaled @ near).real.reshape(c.shape[0], M, C)  # [t, m, c]: point c M + m
-            out[lo:lo + rows] = block.transpose(0, 2, 1).reshape(c.shape[0], C * M)[:, :P]
+            out[lo:lo + rows, :C * M] = block.transpose(0, 2, 1).reshape(c.shape[0], C * M)
+        out[:, C * M:] = (coef @ tail).real
     result = np.empty_like(out)
     result[:, order] = out
     return result

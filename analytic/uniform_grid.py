@@ -1,4 +1,5 @@
-"""Sums of exponentials on a uniform grid: exact at every S-th point, quintic Hermite between.
+"""Sums of exponentials on a uniform grid: exactly by factoring (:func:`factored_exponentials`),
+or exact at every S-th point and quintic Hermite between (:func:`grid_sum`).
 
 A vehicle's march needs, at every step, the mode shapes at the contact point and the weight's
 modal response over the step: for every mode n,
@@ -127,3 +128,45 @@ def grid_sum(coef: np.ndarray, e0: np.ndarray, rate: np.ndarray, count: int, out
     values = np.matmul(hermite_weights(span).T, ends, out=scratch.array("values", shape + (intervals, span, N)))
     out[...] = values.reshape(shape + (-1, N))[..., :count, :]
     return out
+
+
+# Relative spread of a grid's spacings within which it is uniform (linspace's rounding is 1e-16).
+UNIFORM_SPACING = 1e-9
+# Fewest points a factored evaluation is worth: below, every exponential is cheaper.
+FACTORED_POINTS = 16
+
+
+def is_uniform(x) -> bool:
+    """Whether x (P,) ascends with one spacing (to UNIFORM_SPACING), FACTORED_POINTS or more."""
+    x = np.asarray(x, float)
+    if x.size < FACTORED_POINTS:
+        return False
+    gaps = np.diff(x)
+    return bool(gaps[0] > 0 and np.all(np.abs(gaps - gaps[0]) <= UNIFORM_SPACING * gaps[0]))
+
+
+def factored_exponentials(rate, anchor, x):
+    """exp(rate (x_p - anchor)) on a uniform ascending grid x (P,), as near[..., c] far[..., m]
+    for p = c M + m < C M, and the last points' exponentials whole: (near, far, tail) of shapes
+    rate.shape + (C,), (M,) and (P - C M,).
+
+    Exact, not interpolated: with chunks of M ~ sqrt(P) points, x_p = a_c + d_m, a_c a point of
+    chunk c and d_m the same offsets in every chunk (the grid's spacing), so the exponential
+    factors; K (C + M) exponentials replace K P, and the sums over terms become products.
+    A term that grows along x (Re rate > 0) takes a_c at its chunk's last point and d_m <= 0,
+    any other its first point and d_m >= 0: where every term has modulus <= 1 on the grid, both
+    factors do too, nothing overflows, and the product loses one rounding. The offsets are the
+    first chunk's; the grid's own rounding (an ulp of x) moves a phase as much in either form.
+    """
+    rate = np.asarray(rate)
+    anchor = np.broadcast_to(np.asarray(anchor, float), rate.shape)
+    P = x.size
+    M = max(1, int(np.ceil(np.sqrt(P))))
+    C = P // M
+    grows = (rate.real > 0)[..., None]
+    offsets = x[:M] - x[0]
+    base = np.where(grows, x[M - 1:C * M:M], x[0:C * M:M])  # (..., C)
+    near = np.exp(rate[..., None] * (base - anchor[..., None]))
+    far = np.exp(rate[..., None] * np.where(grows, offsets - offsets[-1], offsets))
+    tail = np.exp(rate[..., None] * (x[C * M:] - anchor[..., None]))
+    return near, far, tail

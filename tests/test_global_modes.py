@@ -17,6 +17,18 @@ def eq10(j, L, k):
     return np.sqrt((j * np.pi / L) ** 4 * EI / MU + k / MU)
 
 
+@pytest.mark.parametrize("derivative", [0, 1, 3])
+def test_shapes_on_a_uniform_grid_equal_every_exponential_taken(derivative):
+    # the grid ascending is factored (analytic.uniform_grid); the same points descending take
+    # every exponential: the two agree to the grid's own rounding, over 600 modes of 3 segments
+    case = make_case([(60.0, 20e6), (40.0, 80e6), (50.0, 40e6)], supports=("pinned", "clamped"))
+    modes = gm.find(case, 600).modes
+    x = np.linspace(0.0, case.length, 1501)
+    factored = modes.shapes(x, derivative)
+    every = modes.shapes(x[::-1], derivative)[:, ::-1]
+    assert np.abs(factored - every).max() <= 1e-11 * np.abs(every).max()
+
+
 def test_homogeneous_limit_2000_modes_eq10():
     case = make_case([(100.0, 427e3), (100.0, 427e3)])
     j = np.arange(1, 2001)

@@ -407,8 +407,14 @@ def test_an_envelope_at_given_points_equals_the_envelope_on_the_grid_they_come_f
     whole = ready.envelope(v)
     pick = np.array([0, 7, 40, 41, 80])
     some = ready.envelope(v, x=whole.x[pick])
-    for field in ("down", "up", "when_down", "when_up"):
-        assert np.allclose(getattr(some, field), getattr(whole, field)[pick], rtol=1e-12, atol=0.0), field
+    # the grid's shapes are factored (analytic.uniform_grid), the five points' taken one by one:
+    # equal to rounding of the peak; at the pinned ends w is that rounding, and so is its time
+    peak = np.abs(whole.down).max()
+    for field in ("down", "up"):
+        assert np.allclose(getattr(some, field), getattr(whole, field)[pick], rtol=1e-12, atol=1e-12 * peak), field
+    inside = np.abs(whole.down[pick]) > 1e-9 * peak
+    for field in ("when_down", "when_up"):
+        assert np.allclose(getattr(some, field)[inside], getattr(whole, field)[pick][inside], rtol=1e-12), field
     with pytest.raises(NotApplicable, match="own nodes only"):
         methods.get("fem").envelope(case, v, {"element_size": 0.5}, x=[0.0])
 
