@@ -229,12 +229,75 @@ def _evaluate(case: Case, p, seg, dg, u, lref, x_load, x, derivatives=(0,)) -> l
             field[:, cols] = coef @ (segments.basis(p[:, i], xi, n)[0] / l**n)
         rows = _as_slice(np.flatnonzero(seg == i))
         if rows is not None:
-            near = infinite_green(EI, s.k, x[cols][None, :] - x_load[rows, None], derivatives)
+            near = _near_block(EI, s.k, x[cols], x_load[rows], derivatives)
             block = (rows, cols) if isinstance(rows, slice) and isinstance(cols, slice) else \
                 np.ix_(np.arange(x_load.size)[rows], np.arange(x.size)[cols])
             for field, part in zip(out, near):
                 field[block] += part
     return out
+
+
+# Fewest loads and points of a block worth a table of their differences (below: every one).
+LATTICE_POINTS = 16
+# Relative spread of a grid's spacings within which it is uniform, and of a ratio of two
+# spacings within which it is an integer (linspace's rounding is 1e-16).
+LATTICE_TOLERANCE = 1e-9
+
+
+def _near_block(EI: float, k: float, x, s, derivatives) -> list[np.ndarray]:
+    """infinite_green(EI, k, x[None, :] - s[:, None], derivatives): (len(s), len(x)) each.
+
+    Where the loads s and the points x are uniform grids whose spacings are integer multiples
+    of one u (an envelope's: load steps of 0.025 m, points 0.1 m apart), x_i - s_j =
+    (x_0 - s_0) + (q_x i - q_s j) u takes about q_x X + q_s U distinct values, not U X: the
+    Green's function is evaluated on that lattice once and the block is a strided view of it
+    (block[j, i] = table[q_x i - q_s j - m_min]). A difference that is zero one way may round
+    to 1e-17 m the other, so the lattice serves the derivatives up to the second, which are
+    continuous at r = 0 (the third jumps by the force)."""
+    lattice = _difference_lattice(x, s) if max(derivatives) <= 2 else None
+    if lattice is None:
+        return infinite_green(EI, k, x[None, :] - s[:, None], derivatives)
+    r, offset, qx, qs = lattice
+    out = []
+    for table in infinite_green(EI, k, r, derivatives):
+        item = table.itemsize
+        out.append(np.lib.stride_tricks.as_strided(table[offset:], shape=(s.size, x.size),
+                                                   strides=(-qs * item, qx * item), writeable=False))
+    return out
+
+
+def _difference_lattice(x, s):
+    """(r, offset, q_x, q_s) for _near_block, or None: r the lattice of x_i - s_j, offset the
+    index of x_0 - s_0 in it, q_x and q_s the grids' spacings in units of the lattice's."""
+    if x.size < LATTICE_POINTS or s.size < LATTICE_POINTS:
+        return None
+    dx, ds = _spacing(x), _spacing(s)
+    if dx is None or ds is None:
+        return None
+    ratio = dx / ds
+    if abs(ratio) >= 1.0 and abs(ratio - round(ratio)) <= LATTICE_TOLERANCE * abs(ratio):
+        unit, qx, qs = ds, int(round(ratio)), 1
+    elif abs(ratio) < 1.0 and abs(1.0 / ratio - round(1.0 / ratio)) <= LATTICE_TOLERANCE / abs(ratio):
+        unit, qx, qs = dx, 1, int(round(1.0 / ratio))
+    else:
+        return None
+    corners = [qx * i - qs * j for i in (0, x.size - 1) for j in (0, s.size - 1)]
+    m_min, m_max = min(corners), max(corners)
+    if m_max - m_min + 1 > x.size * s.size // 4:
+        return None
+    r = (x[0] - s[0]) + unit * np.arange(m_min, m_max + 1)
+    return r, -m_min, qx, qs
+
+
+def _spacing(a) -> float | None:
+    """The constant step of a (ascending or descending), or None: the mean step, whose
+    rounding is an ulp of a's values over its length (one gap's is an ulp of its ends, which
+    a lattice of thousands of steps would multiply)."""
+    gaps = np.diff(a)
+    step = (a[-1] - a[0]) / (a.size - 1)
+    if step == 0.0 or np.any(np.abs(gaps - step) > LATTICE_TOLERANCE * abs(step)):
+        return None
+    return float(step)
 
 
 def loaded(case: Case, x_load, weights, x) -> np.ndarray:

@@ -52,7 +52,11 @@ def main(names, out, only_with_runs=False, workers: int | None = None) -> int:
     bar = Progress(work)
     workers = min(len(chosen), workers or REPORT_WORKERS)
     if workers > 1:
-        reports = in_processes(_case_in_worker, [(c, out / c.name) for c in chosen], workers, bar.step)
+        order = heavier_first(chosen)
+        done = in_processes(_case_in_worker, [(chosen[i], out / chosen[i].name) for i in order], workers, bar.step)
+        reports = [None] * len(chosen)
+        for i, metrics in zip(order, done):
+            reports[i] = metrics
     else:
         reports = [case_report(case, out / case.name, bar) for case in chosen]
     rows, failed = [], False
@@ -72,6 +76,20 @@ def main(names, out, only_with_runs=False, workers: int | None = None) -> int:
     validation.write(out, out / "validation.md")  # every report's metrics, side by side
     print(f"reports written to {out}/ in {time.perf_counter() - t0:.1f} s")
     return 1 if failed else 0
+
+
+def heavier_first(chosen: list[Case]) -> list[int]:
+    """The cases' indices, the heaviest first, so that the last to start are short and the
+    workers finish together (longest processing time first). The weight is what dominated the
+    measured reports: a vehicle's contact marches, then a train's axles, then the work items
+    (runs x methods and the studies'); in the bundled order the vehicle and train cases came
+    last and the report ended on the vehicle case alone for two minutes."""
+    def weight(case: Case):
+        load = case.load
+        vehicle = load is not None and load.vehicle is not None
+        train = load is not None and load.is_train
+        return (vehicle, train, len(methods.runs_for(case)) * len(methods.names()) + _study_items(case))
+    return sorted(range(len(chosen)), key=lambda i: weight(chosen[i]), reverse=True)
 
 
 class _Posted:

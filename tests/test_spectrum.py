@@ -41,6 +41,20 @@ def test_hermite_error_follows_the_periodic_element(h, j):
     assert om[j - 1] == pytest.approx(acoustic, rel=1e-10)
 
 
+def test_the_lowest_modes_found_in_overlapping_slices_are_the_dense_solve_s(monkeypatch):
+    # two stiffnesses (near-coincident frequencies of the two halves) and slices of 40: ten of
+    # them for 300 modes, each placed by the power law and kept only where it overlaps
+    case = make_case([(60.0, 20e6), (60.0, 80e6)])
+    sysm = assembly.system(case, meshing.build(case, 0.25))
+    monkeypatch.setattr(eigen, "SLICE", 40)
+    vals, vecs = eigen.lowest(sysm.K.tocsc(), sysm.M.tocsc(), 300)
+    from scipy.linalg import eigh
+    dense, shapes = eigh(sysm.K.toarray(), sysm.M.toarray(), subset_by_index=[0, 299])
+    assert np.allclose(vals, dense, rtol=1e-10, atol=0)
+    same = np.abs(np.einsum("ij,ij->j", vecs, sysm.M @ shapes))  # |MAC| of unit-mass shapes
+    assert same.min() > 1 - 1e-8
+
+
 def test_splines_converge_at_fourth_order_and_beat_hermite_per_dof():
     case = make_case([(20.0, 1e6)])
     j = 6

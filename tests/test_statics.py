@@ -69,3 +69,20 @@ def test_the_static_deflection_of_many_forces_is_their_greens_functions_summed(s
     x = np.concatenate([edges, np.linspace(0.0, case.length, 301)])
     ref = W @ statics.green(case, x_load, x)
     assert np.abs(statics.loaded(case, x_load, W, x) - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+@pytest.mark.parametrize("load_step, point_step", [(0.025, 0.1), (0.2, 0.05), (-0.025, 0.1), (0.03, 0.1)])
+def test_greens_function_on_two_uniform_grids_equals_it_pair_by_pair(load_step, point_step):
+    # commensurate grids take the lattice of differences (one evaluation per distinct x - s,
+    # the block a strided view); 0.03 against 0.1 is not commensurate and takes every pair
+    case = make_case([(30.0, 20e6), (25.0, 80e6)], supports=("pinned", "clamped"))
+    s = (27.5 if load_step < 0 else 1.0) + load_step * np.arange(1000)
+    s = s[(s > 0.0) & (s < case.length)]
+    x = np.arange(0.0, case.length + 1e-9, point_step)
+    for derivative in (0, 1, 2):
+        grid = statics.green(case, s, x, derivative)
+        pairs = [statics.green(case, s, x[i:i + 1], derivative)[:, 0] for i in range(0, x.size, 37)]
+        assert np.abs(grid[:, ::37] - np.stack(pairs, axis=1)).max() <= 1e-12 * np.abs(grid).max()
+    S, X = np.meshgrid(s, x, indexing="ij")
+    assert np.abs(statics.green(case, s, x) - statics.green_pairs(case, S.ravel(), X.ravel()).reshape(S.shape)).max() \
+        <= 1e-12 * np.abs(statics.green(case, s, x)).max()
