@@ -48,8 +48,8 @@ _SWAP = np.array([[0.0, 1.0], [1.0, 0.0]])
 # exp(X) by the [13/13] Pade approximant after scaling X by 2^-s, ||X 2^-s||_1 <= PADE_THETA:
 # the largest 1-norm at which its backward error stays below the unit roundoff (Higham 2005,
 # "The scaling and squaring method for the matrix exponential revisited", SIAM J. Matrix Anal.
-# Appl. 26, Table 2.3), with the numerator's coefficients b_j = (26 - j)! 13! / (26! j! (13 - j)!),
-# b_0 = 1 scaled to (26)! / 13! (ibid., eq. 2.2 with m = 13).
+# Appl. 26, Table 2.3), with the numerator's coefficients b_j = (26 - j)! 13! / (26! j! (13 - j)!)
+# (ibid., eq. 2.2 with m = 13) scaled by 26! / 13!, so that b_13 = 1 and every b_j is an integer.
 PADE_THETA = 5.371920351148152
 PADE_13 = (64764752532480000.0, 32382376266240000.0, 7771770303897600.0, 1187353796428800.0,
            129060195264000.0, 10559470521600.0, 670442572800.0, 33522128640.0, 1323241920.0,
