@@ -83,7 +83,8 @@ def heavier_first(chosen: list[Case]) -> list[int]:
     workers finish together (longest processing time first). The weight is what dominated the
     measured reports: a vehicle's contact marches, then a train's axles, then the work items
     (runs x methods and the studies'); in the bundled order the vehicle and train cases came
-    last and the report ended on the vehicle case alone for two minutes."""
+    last (started at 175 and 204 s of a 334 s report) and the report ended on them, the vehicle
+    case alone for its last 34 s."""
     def weight(case: Case):
         load = case.load
         vehicle = load is not None and load.vehicle is not None

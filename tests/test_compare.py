@@ -111,6 +111,26 @@ def test_a_worker_s_bad_input_is_raised_in_the_parent_as_itself():
         in_processes(refusing_odd, [2, 5, 4], 2)
 
 
+def test_a_report_in_two_processes_starts_the_heavier_case_first_and_keeps_each_case_s_numbers(tmp_path, capsys):
+    # a two-axle train is heavier than a single force (compare.report.heavier_first), so the
+    # processes take the cases in the other order; the summary must still give each case its own
+    small = small_case(tmp_path)
+    train = tmp_path / "pair.toml"
+    train.write_text(two_segment_toml("pair", (40.0, 40.0), (20e6, 40e6), 120.0, 5e3, """
+[[runs]]
+v = 120.0
+positions = [-5.0, 3.0]
+""").replace("P = 166.8e3\n", "axles = [{offset = 0.0, P = 80e3}, {offset = 3.0, P = 80e3}]\n"))
+    from compare import report
+    chosen = [cases.load(small), cases.load(train)]
+    assert report.heavier_first(chosen) == [1, 0]
+    assert main(["report", str(small), str(train), "--out", str(tmp_path / "rep"), "--workers", "2"]) == 0
+    rows = [line.split() for line in capsys.readouterr().out.splitlines() if line.startswith(("small ", "pair "))]
+    assert {(r[0], float(r[1])) for r in rows} == {("small", 150.0), ("pair", 120.0)}
+    for name, v in (("small", 150.0), ("pair", 120.0)):
+        assert json.loads((tmp_path / "rep" / name / "metrics.json").read_text())["runs"][0]["v"] == v
+
+
 def test_report_workers_below_one_are_refused(capsys):
     from compare.cli import main
     assert main(["report", "cantilever", "--workers", "0"]) == 2
