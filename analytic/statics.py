@@ -24,7 +24,7 @@ import scipy.linalg
 
 from cases import Case, CaseError
 
-from . import assembly, segments, theory_statics
+from . import assembly, segments, theory_statics, uniform_grid
 
 
 def infinite_green(EI: float, k: float, r, derivative=0, side=None):
@@ -239,9 +239,9 @@ def _evaluate(case: Case, p, seg, dg, u, lref, x_load, x, derivatives=(0,)) -> l
 
 # Fewest loads and points of a block worth a table of their differences (below: every one).
 LATTICE_POINTS = 16
-# Relative spread of a grid's spacings within which it is uniform, and of a ratio of two
-# spacings within which it is an integer (linspace's rounding is 1e-16).
-LATTICE_TOLERANCE = 1e-9
+# Relative distance from an integer within which a ratio of two spacings is one: the grids'
+# own uniformity tolerance (analytic.uniform_grid.spacing).
+LATTICE_TOLERANCE = uniform_grid.UNIFORM_SPACING
 
 
 def _near_block(EI: float, k: float, x, s, derivatives) -> list[np.ndarray]:
@@ -271,7 +271,7 @@ def _difference_lattice(x, s):
     index of x_0 - s_0 in it, q_x and q_s the grids' spacings in units of the lattice's."""
     if x.size < LATTICE_POINTS or s.size < LATTICE_POINTS:
         return None
-    dx, ds = _spacing(x), _spacing(s)
+    dx, ds = uniform_grid.spacing(x), uniform_grid.spacing(s)
     if dx is None or ds is None:
         return None
     ratio = dx / ds
@@ -287,17 +287,6 @@ def _difference_lattice(x, s):
         return None
     r = (x[0] - s[0]) + unit * np.arange(m_min, m_max + 1)
     return r, -m_min, qx, qs
-
-
-def _spacing(a) -> float | None:
-    """The constant step of a (ascending or descending), or None: the mean step, whose
-    rounding is an ulp of a's values over its length (one gap's is an ulp of its ends, which
-    a lattice of thousands of steps would multiply)."""
-    gaps = np.diff(a)
-    step = (a[-1] - a[0]) / (a.size - 1)
-    if step == 0.0 or np.any(np.abs(gaps - step) > LATTICE_TOLERANCE * abs(step)):
-        return None
-    return float(step)
 
 
 def loaded(case: Case, x_load, weights, x) -> np.ndarray:

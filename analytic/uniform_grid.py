@@ -136,13 +136,25 @@ UNIFORM_SPACING = 1e-9
 FACTORED_POINTS = 16
 
 
-def is_uniform(x) -> bool:
-    """Whether x (P,) ascends with one spacing (to UNIFORM_SPACING), FACTORED_POINTS or more."""
+def spacing(x) -> float | None:
+    """The constant step of x (P,), ascending or descending (to UNIFORM_SPACING), or None: the
+    mean step, whose rounding is an ulp of x's values over its length (one gap's is an ulp of
+    its ends, which a lattice of thousands of steps would multiply)."""
     x = np.asarray(x, float)
-    if x.size < FACTORED_POINTS:
+    if x.size < 2:
+        return None
+    step = (x[-1] - x[0]) / (x.size - 1)
+    if step == 0.0 or np.any(np.abs(np.diff(x) - step) > UNIFORM_SPACING * abs(step)):
+        return None
+    return float(step)
+
+
+def is_uniform(x) -> bool:
+    """Whether x (P,) ascends with one spacing (:func:`spacing`), FACTORED_POINTS or more."""
+    if np.size(x) < FACTORED_POINTS:
         return False
-    gaps = np.diff(x)
-    return bool(gaps[0] > 0 and np.all(np.abs(gaps - gaps[0]) <= UNIFORM_SPACING * gaps[0]))
+    step = spacing(x)
+    return step is not None and step > 0
 
 
 def factored_exponentials(rate, anchor, x):
