@@ -28,6 +28,12 @@ from .sweep.execute import in_processes
 
 # Points along the beam and instants over the passage of the space-time figure.
 SPACE_TIME_POINTS, SPACE_TIME_TIMES = 801, 301
+# The figure's settings beside its points: a picture needs no Richardson extrapolation (a vehicle's
+# march at half its steps, a graded staircase at half its count), whose correction is within the
+# run's own estimate (for the bundled vehicle 2.4e-3 of the force's range: invisible at a colour
+# scale saturating at half the peak) and whose second march or staircase cost a third of the
+# figure's work.
+SPACE_TIME_OPTIONS = {"points": SPACE_TIME_POINTS, "richardson": False}
 # Processes for the cases of one report: one per core (each case's work is serial but for its
 # length study's pool).
 REPORT_WORKERS = os.cpu_count() or 1
@@ -258,7 +264,7 @@ def _space_time(case: Case, folder: Path, figs: list) -> None:
         exit_time = case.load_exit_time * case.load.v / run.v + train_length(case.load) / run.v
         t = np.linspace(0.0, exit_time, SPACE_TIME_TIMES)
         lead = case.from_left(case.load_start + case.load.direction * run.v * t)
-        ready = methods.prepare(case, SPACE_TIME_METHOD, {"points": SPACE_TIME_POINTS})
+        ready = methods.prepare(case, SPACE_TIME_METHOD, SPACE_TIME_OPTIONS)
         with warnings.catch_warnings():  # the report's runs have said what these settings resolve
             warnings.simplefilter("ignore", ResolutionWarning)
             result = ready.run(run.v, lead)
@@ -266,7 +272,8 @@ def _space_time(case: Case, folder: Path, figs: list) -> None:
         figures.space_time(folder / name, result.x, t, result.w, run.v,
                            case.from_left(np.array(case.interfaces)))
         figs.append((name, f"-w(x, t) over the whole passage at v = {run.v:g} m/s (colours saturate at half "
-                           "the peak): the load runs along the diagonal; the waves leaving the stiffness "
+                           "the peak; drawn without Richardson's extrapolation, within the run's own estimate): "
+                           "the load runs along the diagonal; the waves leaving the stiffness "
                            "change as the load crosses it are the transition radiation, and the "
                            "reflections from the supports show how far they reach."))
 

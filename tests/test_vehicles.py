@@ -940,3 +940,19 @@ def test_the_own_estimate_of_a_vehicle_run_bounds_its_true_error(method):
     truth = estimate_truth()
     error = np.abs(resample(r, truth.x) - truth.w).max() / np.abs(truth.w).max()
     assert error <= r.convergence
+
+
+def test_the_space_time_figure_of_a_vehicle_lies_within_the_runs_own_estimate_of_the_run():
+    """The report draws a vehicle's space-time figure from one march without Richardson's second
+    (compare.report.SPACE_TIME_OPTIONS): at the run's own snapshots that march lies within the
+    extrapolated run's own error estimate of it."""
+    from compare import report
+    case = vehicle_case()
+    run = Run(v=100.0, positions=(-20.0, 5.0, 20.0))
+    judged = methods.prepare(case, "global-modes").run(run.v, run.positions)
+    options = {**report.SPACE_TIME_OPTIONS, "points": judged.x.size}
+    drawn = methods.prepare(case, "global-modes", options).run(run.v, run.positions)
+    assert not drawn.numerics["richardson"] and judged.numerics["richardson"]
+    peak = np.abs(judged.w).max()
+    difference = np.abs(drawn.w - judged.w).max() / peak
+    assert 0.0 < difference <= judged.convergence
