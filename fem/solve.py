@@ -107,7 +107,8 @@ OPTIONS = (
     Option("rates", "bool", False, "envelopes: also the velocity and acceleration envelopes (the march's own "
            "at the step ends)"),
     Option("estimate", "bool", True, "own error estimate: the same run at 2 dt, and at 2 dt on meshes of 2 h "
-           "and 4 h (costs 0.9 to 1.5 runs)"),
+           "and 4 h (costs 0.9 to 1.5 runs; on a long run, outside a report's or sweep's workers, they "
+           "march in a process beside the run)"),
     Option("integrator", "choice", None, "time integration: newmark (Newmark / HHT) or gauss-legendre "
            "(collocation of order 2 x stages: moving forces, and vehicles on contact springs) (default: "
            "gauss-legendre for a vehicle on contact springs, else newmark)", choices=INTEGRATORS),

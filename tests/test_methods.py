@@ -105,7 +105,8 @@ SHORT = {False: make_case([(40.0, 20e6), (40.0, 40e6)], v=150.0, damping={"c": C
 def test_a_prepared_solver_equals_the_one_call_solve_exactly_at_two_speeds_on_one_preparation(name):
     m = methods.get(name)
     case = SHORT[m.applicable(SHORT[False], 150.0) is not None]
-    options = {"element_size": 0.5, "estimate": False} if name == "fem" else {}
+    # the identity holds on any mesh: a coarse one (0.5 m took 31 s of the suite)
+    options = {"element_size": 1.0, "estimate": False} if name == "fem" else {}
     positions = (-10.0, 3.0)
     ready = m.prepare(case, options)
     for v in PREPARED_SPEEDS:

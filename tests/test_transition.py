@@ -207,10 +207,14 @@ def test_a_graded_transition_crossed_the_other_way_is_the_mirror_image():
     # the cosine ramp read backwards is the cosine ramp from k_end to k: the same k(x) mirrored
     x = np.linspace(0.0, right.length, 301)
     assert np.allclose(right.k_at(x)[1:-1], mirror.k_at(right.length - x)[1:-1], rtol=1e-12)
+    # the mirror holds for any discretisation that is itself mirrored: a coarse mesh, and a
+    # staircase of 8 without Richardson's second (the defaults took 23 s of the suite)
+    options = {"fem": {"estimate": False, "element_size": 0.5},
+               "global-modes": {"staircase": 8, "richardson": False}}
     for name in ("global-modes", "fem"):
-        a = methods.run(right, name, Run(100.0, (2.0, 7.0)), {"estimate": False} if name == "fem" else None)
+        a = methods.run(right, name, Run(100.0, (2.0, 7.0)), options[name])
         # positions mirror about the zone's centre: p -> 10 - p measured from the first change
-        b = methods.run(mirror, name, Run(100.0, (8.0, 3.0)), {"estimate": False} if name == "fem" else None)
+        b = methods.run(mirror, name, Run(100.0, (8.0, 3.0)), options[name])
         wa = np.array([np.interp(x, right.to_left(a.x), w) for w in a.w])
         wb = np.array([np.interp(right.length - x, mirror.to_left(b.x), w) for w in b.w])
         assert np.abs(wa - wb).max() <= 1e-9 * np.abs(wa).max(), name

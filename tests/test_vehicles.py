@@ -373,6 +373,11 @@ def smooth_dip(depth=0.002, length=3.0, points=301):
     return {"kind": "table", "x": x.tolist(), "r": (depth * np.sin(np.pi * (x / length + 0.5)) ** 4).tolist()}
 
 
+# The truth's largest step, s: 8 mm of travel at 40 m/s, 375 steps over the 3 m dip; its tolerance
+# (rtol 1e-10) sets the accuracy (2e-5 s took 25 000 steps and 46 s of profile evaluations).
+TRUTH_STEP = 2e-4
+
+
 @pytest.mark.parametrize("method", VEHICLE_METHODS)
 @pytest.mark.parametrize("contact", ["rigid", "spring"])
 def test_on_a_rigid_track_a_dip_excites_the_vehicle_as_a_base_motion(method, contact):
@@ -393,9 +398,9 @@ def test_on_a_rigid_track_a_dip_excites_the_vehicle_as_a_base_motion(method, con
     m_w, m_b, k_s, c_s = (vehicle[key] for key in ("m_wheel", "m_body", "k_suspension", "c_suspension"))
     x0 = -10.0
 
-    def rail(t):
-        x = x0 + v * t
-        return profile(x), v * profile(x, 1), v * v * profile(x, 2)
+    def rail(t, derivative=0):
+        """The rail under the wheel at t, r(x0 + v t), or its ``derivative``-th time derivative."""
+        return v**derivative * profile(x0 + v * t, derivative)
 
     if contact == "spring":
         k_c = vehicle["k_contact"]
@@ -403,21 +408,20 @@ def test_on_a_rigid_track_a_dip_excites_the_vehicle_as_a_base_motion(method, con
         def rhs(t, y):
             zb, zw, vb, vw = y
             suspension = k_s * (zb - zw) + c_s * (vb - vw)
-            force = k_c * (zw - rail(t)[0])
+            force = k_c * (zw - rail(t))
             return [vb, vw, -suspension / m_b, (suspension - force) / m_w]
         sol = solve_ivp(rhs, (0.0, r.vehicle.t[-1]), [0.0, 0.0, 0.0, 0.0], t_eval=r.vehicle.t, rtol=1e-10,
-                        atol=1e-13, max_step=2e-5)
+                        atol=1e-13, max_step=TRUTH_STEP)
         zb, zw = sol.y[0], sol.y[1]
-        force = case.load.P + k_c * (zw - rail(sol.t)[0])
+        force = case.load.P + k_c * (zw - rail(sol.t))
     else:
         def rhs(t, y):
             zb, vb = y
-            r0, r1, _ = rail(t)
-            return [vb, -(k_s * (zb - r0) + c_s * (vb - r1)) / m_b]
+            return [vb, -(k_s * (zb - rail(t)) + c_s * (vb - rail(t, 1))) / m_b]
         sol = solve_ivp(rhs, (0.0, r.vehicle.t[-1]), [0.0, 0.0], t_eval=r.vehicle.t, rtol=1e-10, atol=1e-13,
-                        max_step=2e-5)
+                        max_step=TRUTH_STEP)
         zb = sol.y[0]
-        r0, r1, r2 = rail(sol.t)
+        r0, r1, r2 = (rail(sol.t, d) for d in range(3))
         force = case.load.P - m_w * r2 + k_s * (zb - r0) + c_s * (sol.y[1] - r1)
     # away from the supports: at the pinned ends the rail is held (its slope is not), and a rigid
     # wheel entering there rings on the stiff rail at kHz for the first few decimetres
@@ -515,8 +519,9 @@ def test_a_step_that_richardson_changes_by_percents_warns_and_its_force_is_off_b
 BOGIE = 2.5  # m, a bogie's axle spacing
 SHORT_TRAIN_TRACK = ((15.0, 20e6), (15.0, 40e6))
 # The same mesh and step for every run of a test whose truth holds for the discrete system at
-# any resolution (causality, linearity): a coarse one (4e-6 s and 0.05 m took 125 s and 187 s)
-FE_FIXED = {"estimate": False, "dt": 2e-5, "element_size": 0.2}
+# any resolution (causality, linearity): a coarse one (4e-6 s and 0.05 m took 125 s and 187 s; 2e-5 s
+# and 0.2 m 26 s and 41 s on a slower machine)
+FE_FIXED = {"estimate": False, "dt": 8e-5, "element_size": 0.5}
 
 
 def train_case(offsets, segments=SHORT_TRAIN_TRACK, v=100.0, irregularities=(), **vehicle):
