@@ -18,9 +18,6 @@ the spectrum study and the sweeps' spot checks.
 from __future__ import annotations
 
 import math
-import multiprocessing
-import os
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -48,7 +45,7 @@ ELEMENTS_PER_WAVELENGTH = 20
 MAX_ELEMENT_SIZE = 0.25
 # Default step: at most a quarter element of load travel per step, and the shared period bound.
 STEP_ELEMENT_FRACTION = 0.25
-# The mesh part of the own estimate (see own_estimate).
+# The mesh part of the own estimate (see _own_estimate).
 # The largest mesh order the estimate fits. Hermite cubics converge at order 4 on smooth
 # fields, but under a moving load the finest meshes showed 3: on design_bridge_approach at
 # 300 km/h the error at h = 0.236 m and h / 2 is 2.4e-4 and 3.0e-5 of the peak, while the
@@ -64,14 +61,6 @@ MESH_SAFETY = 2.0
 # m/s), and a run with its estimate took 24 % less time (the estimate 0.9 to 1.5 runs instead
 # of 1.4 to 2.3).
 MESH_LADDER_STEP = 2
-# The ladder's three marches need nothing of the run's, so on a long run they march in a process
-# of their own beside it (:func:`ladder_beside`): a run of LADDER_BESIDE_WORK steps x unknowns
-# and more. A process's start (its imports and its systems, about 2 s) is then small beside the
-# march: the vehicle of case study 2 at 300 km/h is 23 879 steps x 6844 unknowns = 1.6e8, and
-# its ladder took 1.1 times its run. Tests running in parallel set LADDER_PROCESS off
-# (tests/conftest.py), since their workers already fill the cores.
-LADDER_BESIDE_WORK = 5e7
-LADDER_PROCESS = True
 
 # Newmark / HHT marches every load; the Gauss-Legendre collocation (fem.collocation) marches a
 # vehicle on contact springs by default, whose ringing needs its order (fem.vehicle_collocation),
@@ -107,8 +96,7 @@ OPTIONS = (
     Option("rates", "bool", False, "envelopes: also the velocity and acceleration envelopes (the march's own "
            "at the step ends)"),
     Option("estimate", "bool", True, "own error estimate: the same run at 2 dt, and at 2 dt on meshes of 2 h "
-           "and 4 h (costs 0.9 to 1.5 runs; on a long run, outside a report's or sweep's workers, they "
-           "march in a process beside the run)"),
+           "and 4 h (costs 0.9 to 1.5 runs)"),
     Option("integrator", "choice", None, "time integration: newmark (Newmark / HHT) or gauss-legendre "
            "(collocation of order 2 x stages: moving forces, and vehicles on contact springs) (default: "
            "gauss-legendre for a vehicle on contact springs, else newmark)", choices=INTEGRATORS),
@@ -381,60 +369,29 @@ def _on_nodes(s: Setup, x, w, slopes) -> np.ndarray:
     return np.array([CubicHermiteSpline(x, row, d)(s.mesh.x) for row, d in zip(w, slopes)])
 
 
-def ladder_runs(s: Setup, case: Case, v: float, times, prepared=None) -> list[np.ndarray]:
-    """The own estimate's runs, on this set-up's nodes: the run at MESH_LADDER_STEP dt, then
-    meshes of 2 h and 4 h at that step (see :func:`own_estimate`)."""
-    coarse_dt, _, _ = _snapshots(s, case, v, MESH_LADDER_STEP * s.dt, times)
-    levels = [coarse_dt]
-    for factor in (2, 4):
-        h = factor * s.h
-        coarse = replace(s, h=h, system=kept_system(prepared, case, h, s.options))
-        wc, sc, _ = _snapshots(coarse, case, v, MESH_LADDER_STEP * s.dt, times)
-        levels.append(_on_nodes(s, coarse.mesh.x, wc, sc))
-    return levels
-
-
-def own_estimate(w, levels) -> float:
+def _own_estimate(s: Setup, case: Case, v: float, times, w, prepared=None) -> float:
     """The FE's own error estimate as a fraction of the peak: time step plus mesh.
 
     Time: Newmark is second order, so the same run at 2 dt differs from this one by about 3
     times its step error; the whole difference is taken. Mesh: meshes of 2 h and 4 h at that
     same 2 dt (MESH_LADDER_STEP), against the 2 dt run on this mesh; with an error ~ h^p,
     err(h) ~ |w_h - w_2h| / (2^p - 1), p fitted from the two differences within
-    [1, MAX_MESH_ORDER] (see MAX_MESH_ORDER), times MESH_SAFETY. ``levels`` are
-    :func:`ladder_runs`'s runs.
+    [1, MAX_MESH_ORDER] (see MAX_MESH_ORDER), times MESH_SAFETY.
     """
     peak = np.abs(w).max()
     if peak == 0:
         return 0.0
-    time_part = np.abs(w - levels[0]).max()
+    coarse_dt, _, _ = _snapshots(s, case, v, MESH_LADDER_STEP * s.dt, times)
+    time_part = np.abs(w - coarse_dt).max()
+    levels = [coarse_dt]
+    for factor in (2, 4):
+        h = factor * s.h
+        coarse = replace(s, h=h, system=kept_system(prepared, case, h, s.options))
+        wc, sc, _ = _snapshots(coarse, case, v, MESH_LADDER_STEP * s.dt, times)
+        levels.append(_on_nodes(s, coarse.mesh.x, wc, sc))
     d1, d2 = np.abs(levels[0] - levels[1]).max(), np.abs(levels[1] - levels[2]).max()
     order = ladder.fitted_order(d1, d2, 1.0, MAX_MESH_ORDER)
     return float((time_part + np.abs(ladder.error(levels[0], levels[1], order, MESH_SAFETY)).max()) / peak)
-
-
-def ladder_beside(s: Setup, case: Case, v: float, times) -> bool:
-    """Whether the ladder marches in a process of its own beside the run: a long run
-    (LADDER_BESIDE_WORK), more than one core, and this process not itself one of a pool's
-    workers (a report's or a sweep's, whose siblings already fill the cores)."""
-    work = march_steps(case, v, s.dt, times) * s.system.free.size
-    return (LADDER_PROCESS and work >= LADDER_BESIDE_WORK and (os.cpu_count() or 1) > 1
-            and multiprocessing.parent_process() is None)
-
-
-def march_steps(case: Case, v: float, dt: float, times) -> float:
-    """About how many steps of dt a run's march takes (:func:`_march`): a vehicle's passage, or
-    up to the last snapshot."""
-    if case.load.vehicle is not None:
-        return passage_time(case, v) / dt
-    return float(np.max(times)) / dt if np.size(times) else 0.0
-
-
-def _ladder_in_process(job) -> list[np.ndarray]:
-    """:func:`ladder_runs` in a worker process, from the run's case, speed, checked options and times
-    (the set-up made again there: the same mesh, step and matrices)."""
-    case, v, options, times = job
-    return ladder_runs(setup(case, v, options), case, v, times)
 
 
 class FiniteElements(Method):
@@ -485,15 +442,8 @@ class FiniteElements(Method):
 
     def _solve(self, case, run, options, times, prepared):
         s = setup(case, run.v, options, prepared)
-        if s.options["estimate"] and ladder_beside(s, case, run.v, times):
-            with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
-                levels = pool.submit(_ladder_in_process, (case, run.v, s.options, times))
-                w, slopes, steps, history = _march(s, case, run.v, s.dt, times)
-                levels = levels.result()
-        else:
-            w, slopes, steps, history = _march(s, case, run.v, s.dt, times)
-            levels = ladder_runs(s, case, run.v, times, prepared) if s.options["estimate"] else None
-        change = None if levels is None else own_estimate(w, levels)
+        w, slopes, steps, history = _march(s, case, run.v, s.dt, times)
+        change = _own_estimate(s, case, run.v, times, w, prepared) if s.options["estimate"] else None
         collocation = s.integrator == COLLOCATION
         stages = s.stages if collocation else 1
         warned = resolution.element_size(case, run.v, float(s.mesh.h.max()), METHOD) + \

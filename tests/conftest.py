@@ -9,14 +9,11 @@ for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 from hypothesis import HealthCheck, settings
 
 # For the same reason a parallel run's workers march the global modes' vehicles without the
-# geometry's worker thread (analytic.vehicle_modes.geometry_thread) and the FE's estimate without
-# its process beside the run (fem.solve.ladder_beside); their own tests ask for them.
+# geometry's worker thread (analytic.vehicle_modes.geometry_thread; its own test asks for it).
 if os.environ.get("PYTEST_XDIST_WORKER"):
     from analytic import vehicle_modes
-    from fem import solve as fem_solve
 
     vehicle_modes.GEOMETRY_THREAD = False
-    fem_solve.LADDER_PROCESS = False
 
 settings.register_profile("ci", derandomize=True, max_examples=25, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow], print_blob=True)

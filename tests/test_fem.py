@@ -1,7 +1,6 @@
 """Our FE model against closed forms computed here (never against analytic/)."""
 import ast
 import functools
-import os
 import warnings
 from pathlib import Path
 
@@ -288,20 +287,3 @@ def test_the_cli_refuses_a_collocation_envelope_s_rates_in_one_line_with_exit_2(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "numerics.fem.rates" in err[0] and "newmark" in err[0], err
 
-
-def test_the_estimate_marched_in_a_process_beside_the_run_is_the_one_marched_after_it(monkeypatch):
-    """fem.solve.ladder_beside: on a long run the estimate's three marches go to a process of
-    their own while the run marches; the estimate is then the same number, and so is the run."""
-    case = make_case(((20.0, 20e6), (20.0, 40e6)))
-    run = cases.Run(v=100.0, positions=(-5.0, 5.0))
-    options = {"element_size": 0.25}
-    monkeypatch.setattr(fem_solve, "LADDER_PROCESS", False)
-    after = fem_solve.FiniteElements().solve(case, run, options)
-    monkeypatch.setattr(fem_solve, "LADDER_PROCESS", True)
-    monkeypatch.setattr(fem_solve, "LADDER_BESIDE_WORK", 0.0)
-    s = fem_solve.setup(case, run.v, options)
-    assert fem_solve.ladder_beside(s, case, run.v, np.array([0.1])) or (os.cpu_count() or 1) == 1
-    beside = fem_solve.FiniteElements().solve(case, run, options)
-    assert after.convergence > 0.0
-    assert beside.convergence == pytest.approx(after.convergence, rel=1e-12)
-    assert np.array_equal(beside.w, after.w)
