@@ -286,4 +286,3 @@ def test_the_cli_refuses_a_collocation_envelope_s_rates_in_one_line_with_exit_2(
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "numerics.fem.rates" in err[0] and "newmark" in err[0], err
-
