@@ -441,10 +441,14 @@ def wheel_over_a_dip(depth, length, v, m_wheel, k_contact, contact):
     return vehicle_case(segments=UNILATERAL_TRACK, vehicle=wheel, v=v, irregularities=[dip])
 
 
-# a method and its settings: the global modes and the FE's Newmark at 1e-5 s, the FE's
-# Gauss-Legendre march at its default step
-UNILATERAL_RUNS = {"global-modes": ("global-modes", {"dt": 1e-5}), "fem": ("fem", FAST["fem"]),
-                   "fem-newmark": ("fem", FAST["fem"] | {"integrator": "newmark", "dt": 1e-5})}
+# a method and its settings: the global modes and the FE's Newmark at 2e-5 s, the FE's
+# Gauss-Legendre march at its default step. What the test asserts holds at any step: the same run
+# bit for bit where nothing pulls, and a free flight that both marches integrate exactly (the
+# wheel's own modes stepped exactly; Newmark's average acceleration is exact for a constant one).
+# 2e-5 s keeps 180 steps over the shortest dip at the highest speed (1e-5 s took 31 s and 122 s).
+UNILATERAL_STEP = 2e-5
+UNILATERAL_RUNS = {"global-modes": ("global-modes", {"dt": UNILATERAL_STEP}), "fem": ("fem", FAST["fem"]),
+                   "fem-newmark": ("fem", FAST["fem"] | {"integrator": "newmark", "dt": UNILATERAL_STEP})}
 
 
 @pytest.mark.parametrize("runner", UNILATERAL_RUNS)
