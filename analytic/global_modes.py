@@ -17,6 +17,10 @@ paper needed 60-digit Maple and stopped at 350 modes).
   decide the shape.
 * Shapes: the null vector of the continuity matrix gives every segment's
   coefficients; the modal mass (eq. 7) is integrated in closed form.
+* Many segments (a graded zone's staircase, from :data:`analytic.assembly.BANDED_SEGMENTS`):
+  the count, the determinant and the null vector come from banded factorisations (LDL^T of
+  the stiffness, LU of the continuity matrix), O(S) a frequency where the dense ones are
+  O(S^3); below it the dense ones, which are as fast there.
 
 >>> from cases import load
 >>> m = find(load("case_study_1"), 5)
@@ -28,6 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.linalg import lapack
 
 from cases import Case, CaseError, EnvelopeSolution, Method, NotApplicable, Option, Solution, budget, ladder, resolution
 from cases.method import VEHICLE_OPTIONS, delayed_weights, unit_case
@@ -195,39 +200,128 @@ def _verify_count(beam, t):
         raise CaseError(f"global-modes: mode count check failed near modes {_ranges(bad)}")
 
 
-def continuity_matrix(case_or_beam, t, series):
-    """Boundary and continuity conditions (B, 4S, 4S) at excess t, rows scaled to unit max.
+def continuity_rows(beam: "_Beam", t, series):
+    """The continuity matrix's rows as stored entries: ``values`` (B, 4S, W) at the columns
+    ``columns`` (4S, W), of which ``present`` (4S, W) exist, rows scaled to unit max.
 
     Columns are each segment's basis functions (Krylov where ``series`` (B, S), else the
     anchored exponentials); rows are two conditions per support and continuity of w and
-    its first three x-derivatives at each interface.
+    its first three x-derivatives at each interface (segment i's four columns there, minus
+    segment i + 1's: W = 8 entries a row, of which a support's row has four).
     """
-    beam = case_or_beam if isinstance(case_or_beam, _Beam) else _Beam(case_or_beam)
     p = beam.p(t)
     B, S = p.shape
-    ends = np.array([0.0, 1.0])
-    vals = [np.stack([segments.basis(p[:, i], ends, d, series[:, i]) / l**d for d in range(4)], axis=1)
-            for i, l in enumerate(beam.ls)]  # per segment (B, derivative, function, end)
-    M = np.zeros((B, 4 * S, 4 * S))
-    row = 0
-    for d in _BC_ROWS[beam.supports[0]]:
-        M[:, row, 0:4] = vals[0][:, d, :, 0]
-        row += 1
-    for i in range(S - 1):
-        for d in range(4):
-            M[:, row, 4 * i:4 * i + 4] = vals[i][:, d, :, 1]
-            M[:, row, 4 * i + 4:4 * i + 8] = -vals[i + 1][:, d, :, 0]
-            row += 1
-    for d in _BC_ROWS[beam.supports[1]]:
-        M[:, row, 4 * S - 4:] = vals[-1][:, d, :, 1]
-        row += 1
-    return M / np.abs(M).max(axis=2, keepdims=True)
+    # every segment's basis at both ends in one evaluation, d/dx = (d/dxi) / l
+    at_ends = segments.basis_derivatives(p.ravel(), np.array([0.0, 1.0]), series=series.ravel())
+    powers = np.array([[l**d for l in beam.ls] for d in range(4)])  # each l**d as Python computes it
+    at_ends = at_ends.reshape(4, B, S, 4, 2) / powers[:, None, :, None, None]  # (derivative, B, S, function, end)
+    width = min(8, 4 * S)
+    values = np.zeros((B, 4 * S, width))
+    first = np.zeros(4 * S, int)  # a row's first stored column
+    present = np.zeros((4 * S, width), bool)
+    left, right = _BC_ROWS[beam.supports[0]], _BC_ROWS[beam.supports[1]]
+    values[:, 0:2, 0:4] = np.moveaxis(at_ends[left, :, 0, :, 0], 0, 1)
+    present[0:2, 0:4] = True
+    if S > 1:
+        rows = 2 + 4 * np.arange(S - 1)[:, None] + np.arange(4)[None, :]  # (interface, derivative)
+        values[:, rows, 0:4] = np.moveaxis(at_ends[:, :, :-1, :, 1], 0, 2)
+        values[:, rows, 4:8] = -np.moveaxis(at_ends[:, :, 1:, :, 0], 0, 2)
+        first[rows] = 4 * np.arange(S - 1)[:, None]
+        present[rows] = True
+    first[-2:] = 4 * S - width
+    values[:, -2:, width - 4:] = np.moveaxis(at_ends[right, :, -1, :, 1], 0, 1)
+    present[-2:, width - 4:] = True
+    columns = first[:, None] + np.arange(width)[None, :]
+    return values / np.abs(values).max(axis=2, keepdims=True), columns, present
+
+
+def continuity_matrix(case_or_beam, t, series):
+    """Boundary and continuity conditions (B, 4S, 4S) at excess t, rows scaled to unit max
+    (:func:`continuity_rows`, dense)."""
+    beam = case_or_beam if isinstance(case_or_beam, _Beam) else _Beam(case_or_beam)
+    values, columns, present = continuity_rows(beam, t, series)
+    rows = np.broadcast_to(np.arange(columns.shape[0])[:, None], columns.shape)
+    M = np.zeros((values.shape[0], columns.shape[0], columns.shape[0]))
+    M[:, rows[present], columns[present]] = values[:, present]
+    return M
+
+
+def _banded(n_segments: int) -> bool:
+    """Whether the continuity matrix is factored banded (:data:`analytic.assembly.BANDED_SEGMENTS`)."""
+    return n_segments >= assembly.BANDED_SEGMENTS
+
+
+def _factored_bands(beam: "_Beam", t, series):
+    """Every frequency's continuity matrix in LAPACK's band storage, factored by banded LU
+    with partial pivoting: yields (lu, pivots, lower, upper) per frequency.
+
+    Each row reaches at most five columns either side of the diagonal (a support's two rows,
+    then four at each interface over the eight columns of its two segments), so the LU of 4S
+    columns costs O(S) per frequency, where the dense one cost (4S)^3 / 3: on a staircase of
+    70 segments, 280 columns, some 25 times as much.
+    """
+    values, columns, present = continuity_rows(beam, t, series)
+    rows = np.broadcast_to(np.arange(columns.shape[0])[:, None], columns.shape)
+    r, c = rows[present], columns[present]
+    lower, upper = int((r - c).max()), int((c - r).max())
+    # LAPACK's ab[kl + ku + i - j, j], stored transposed so that each band is Fortran-ordered
+    band = np.zeros((values.shape[0], columns.shape[0], 2 * lower + upper + 1))
+    band[:, c, lower + upper + r - c] = values[:, present]
+    for b in range(values.shape[0]):  # LAPACK factors one band at a time, in place
+        lu, pivots, _ = lapack.dgbtrf(band[b].T, lower, upper, overwrite_ab=True)
+        yield lu, pivots, lower, upper
+
+
+def continuity_determinant(beam: "_Beam", t, series) -> np.ndarray:
+    """det of the continuity matrix (B,) at excess t: by banded LU (:func:`_factored_bands`)
+    from assembly.BANDED_SEGMENTS segments, else dense (as fast there, and a uniform case's modes keep
+    their bits). The banded LU pivots and rounds otherwise than the dense one, so the value
+    differs by rounding (measured: 2.6e-13 of it at most on the bundled staircases), its sign
+    not."""
+    if not _banded(len(beam.ls)):
+        return np.linalg.det(continuity_matrix(beam, t, series))
+    diagonals, swaps = [], []
+    for lu, pivots, lower, upper in _factored_bands(beam, t, series):
+        diagonals.append(lu[lower + upper])  # U's diagonal (an exact zero where singular)
+        swaps.append(np.count_nonzero(pivots != np.arange(pivots.size)))
+    return np.prod(diagonals, axis=1) * np.where(np.array(swaps) % 2, -1.0, 1.0)
+
+
+# The start of the inverse iteration for the continuity matrix's null vector: fixed, and with
+# no special relation to the matrix (a start orthogonal to the left null vector would fail).
+_NULL_START_SEED = 20261224
+
+
+def continuity_null_vectors(beam: "_Beam", t, series) -> np.ndarray:
+    """Unit null vectors (B, 4S) of the continuity matrix M at its roots t: the right singular
+    vector of its least singular value, by SVD (dense), or from assembly.BANDED_SEGMENTS by
+    inverse iteration on M^T M with M's banded LU, x <- M^-1 M^-T x, which converges to that
+    vector by (sigma_min / sigma_2)^2 a step (some 1e-20 at a root). Inverse iteration on M
+    alone would converge to M's eigenvector of its least eigenvalue instead, which at a root
+    known to 1e-14 differs from it by 1e-9 (measured). Two steps: the SVD's vector to 3.7e-14
+    (measured on design_soft_soil's 120 modes), but for the sign, which neither defines."""
+    if not _banded(len(beam.ls)):
+        return np.linalg.svd(continuity_matrix(beam, t, series))[2][:, -1, :]
+    start = np.random.default_rng(_NULL_START_SEED).standard_normal(4 * len(beam.ls))[:, None]
+    vectors = []
+    for lu, pivots, lower, upper in _factored_bands(beam, t, series):
+        diagonal = lu[lower + upper]  # a view: U's diagonal
+        # a root found so well that a pivot is an exact zero (drawn by the property tests, a
+        # 32-step staircase's mode 13): a pivot of rounding's size instead, M perturbed by it
+        diagonal[diagonal == 0.0] = np.finfo(float).eps * np.abs(diagonal).max()
+        x = start
+        for _ in range(2):
+            y, _ = lapack.dgbtrs(lu, lower, upper, x, pivots, trans=1)
+            x, _ = lapack.dgbtrs(lu, lower, upper, y, pivots)
+            x = x / np.linalg.norm(x)
+        vectors.append(x[:, 0])
+    return np.array(vectors)
 
 
 def _illinois(beam, a, b, series, n):
     """Illinois (modified regula falsi) on the continuity determinant, one root in [a, b]."""
     def f(t, sel):
-        return np.linalg.det(continuity_matrix(beam, t, series[sel]))
+        return continuity_determinant(beam, t, series[sel])
 
     scale = beam.EI * (np.pi / sum(beam.ls)) ** 4  # t of the first bending mode: tolerance floor
     fa, fb = f(a, np.arange(a.size)), f(b, np.arange(a.size))
@@ -302,8 +396,7 @@ def shapes(case: Case, t: np.ndarray) -> modal.ModeSet:
                         "1e-12 (a rigid-body-like mode); their shape is a cubic the exponential "
                         "Duhamel engine cannot represent (perturb k, or use fem)")
     series = np.abs(p) <= segments.SERIES_LIMIT
-    _, _, vt = np.linalg.svd(continuity_matrix(beam, t, series))
-    coef = vt[:, -1, :].reshape(N, S, 4)
+    coef = continuity_null_vectors(beam, t, series).reshape(N, S, 4)
     edges = case.edges
     segs = []
     for i, l in enumerate(beam.ls):

@@ -64,19 +64,25 @@ def _xi(xi):
     return xi[None, None, :] if xi.ndim == 1 else xi[:, None, :]
 
 
-def _exp_basis(p, xi, derivative):
-    """Values (B, 4, P) of the exponential basis or its xi-derivative at xi, (P,) or (B, P)."""
+def _exp_basis(p, xi, derivatives):
+    """Values (D, B, 4, P) of the exponential basis's xi-derivatives ``derivatives`` at xi, (P,)
+    or (B, P): one exponential, times rho^d for each derivative d."""
     rho, anchor, imag = exponential_terms(p)
-    z = rho[:, :, None] ** derivative * np.exp(rho[:, :, None] * (_xi(xi) - anchor[:, :, None]))
-    return np.where(imag[:, :, None], z.imag, z.real)
+    e = np.exp(rho[:, :, None] * (_xi(xi) - anchor[:, :, None]))
+    out = np.empty((len(derivatives),) + e.shape)
+    for i, derivative in enumerate(derivatives):
+        z = rho[:, :, None] ** derivative * e
+        out[i] = np.where(imag[:, :, None], z.imag, z.real)
+    return out
 
 
-def _krylov_basis(p, xi, derivative):
-    """Values (B, 4, P) of the Krylov functions y_j^(derivative)(xi), xi (P,) or (B, P).
+def _krylov_basis(p, xi, derivatives):
+    """Values (D, B, 4, P) of the Krylov functions' derivatives y_j^(d)(xi), d in
+    ``derivatives``, xi (P,) or (B, P).
 
     y_j = xi^j sum_n (p xi^4)^n / (4n + j)! by Horner in p xi^4, once for j = 0..3; a derivative
     shifts the index, y_j' = y_(j-1), and y_0' = p y_3, so y_j^(d) = p^w y_((j - d) mod 4)
-    with w the wraps past y_0.
+    with w the wraps past y_0: every derivative comes from the same four series.
     """
     p = np.asarray(p, float)
     X = np.broadcast_to(xi, (p.size, xi.shape[-1]))
@@ -87,29 +93,36 @@ def _krylov_basis(p, xi, derivative):
         for n in range(_SERIES_TERMS - 2, -1, -1):
             acc = acc * z + _FACT[4 * n + j]
         y.append(acc * X**j)
-    out = np.empty((p.size, 4, X.shape[-1]))
-    for j in range(4):
-        wraps = max(0, -((j - derivative) // 4))
-        out[:, j, :] = p[:, None] ** wraps * y[(j - derivative) % 4]
+    out = np.empty((len(derivatives), p.size, 4, X.shape[-1]))
+    for i, derivative in enumerate(derivatives):
+        for j in range(4):
+            wraps = max(0, -((j - derivative) // 4))
+            out[i, :, j, :] = p[:, None] ** wraps * y[(j - derivative) % 4]
+    return out
+
+
+def basis_derivatives(p, xi, derivatives=(0, 1, 2, 3), series=None):
+    """Basis values (D, B, 4, P) of the derivatives ``derivatives`` at xi in [0, 1], (P,) or
+    (B, P): Krylov for |p| <= 16, else exponential; each basis evaluated once for all of them
+    (the same numbers as :func:`basis` one derivative at a time)."""
+    p = np.atleast_1d(np.asarray(p, float))
+    xi = np.atleast_1d(np.asarray(xi, float))
+    series = np.abs(p) <= SERIES_LIMIT if series is None else series
+    out = np.empty((len(derivatives), p.size, 4, xi.shape[-1]))
+    for mask, fn in ((series, _krylov_basis), (~series, _exp_basis)):
+        if mask.any():
+            out[:, mask] = fn(p[mask], xi if xi.ndim == 1 else xi[mask], derivatives)
     return out
 
 
 def basis(p, xi, derivative: int = 0, series=None):
     """Basis values (B, 4, P) at xi in [0, 1], (P,) or (B, P): Krylov for |p| <= 16, else exponential."""
-    p = np.atleast_1d(np.asarray(p, float))
-    xi = np.atleast_1d(np.asarray(xi, float))
-    series = np.abs(p) <= SERIES_LIMIT if series is None else series
-    out = np.empty((p.size, 4, xi.shape[-1]))
-    for mask, fn in ((series, _krylov_basis), (~series, _exp_basis)):
-        if mask.any():
-            out[mask] = fn(p[mask], xi if xi.ndim == 1 else xi[mask], derivative)
-    return out
+    return basis_derivatives(p, xi, (derivative,), series)[0]
 
 
 def end_matrices(p, series=None):
     """D (B, 4, 4): end DOFs of each basis function; F (B, 4, 4): its end forces."""
-    ends = np.array([0.0, 1.0])
-    v = [basis(p, ends, d, series) for d in range(4)]  # each (B, 4, 2)
+    v = basis_derivatives(p, np.array([0.0, 1.0]), series=series)  # (derivative, B, 4, 2)
     D = np.stack([v[0][:, :, 0], v[1][:, :, 0], v[0][:, :, 1], v[1][:, :, 1]], axis=1)
     F = np.stack([v[3][:, :, 0], -v[2][:, :, 0], -v[3][:, :, 1], v[2][:, :, 1]], axis=1)
     return D, F

@@ -75,7 +75,11 @@ class Beam:
         return K[:, keep][:, :, keep], J0
 
     def count(self, t) -> np.ndarray:
+        """Wittrick-Williams: the modes below each excess t (the stiffness's inertia as
+        :func:`analytic.assembly.count_below` takes it: banded LDL^T on a staircase)."""
         K, J0 = self.stiffness(t)
+        if len(self.ks) >= assembly.BANDED_SEGMENTS:
+            return J0 + assembly.negative_pivots(assembly.upper_band(K, assembly.STIFFNESS_BAND))
         return J0 + ((np.linalg.eigvalsh(K) < 0).sum(axis=1) if K.shape[1] else 0)
 
 

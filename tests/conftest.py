@@ -24,7 +24,7 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 # Long convergence and agreement studies, run by the second test command (``-m slow``; the
 # README says what each command covers): each is a (module, test name[, parameter id prefix]),
-# with its measured duration on 2 busy cores. Together about 800 s of worker time.
+# with its measured duration on 2 busy cores. Together about 750 s of worker time (2026-12-24).
 SLOW = {
     ("test_vehicles", "test_a_unilateral_wheel_flies_freely_where_it_loses_contact_and_else_is_the_bilateral_one",
      "fem-"): 94,
@@ -35,14 +35,14 @@ SLOW = {
     ("test_trains", "test_global_modes_half_beams_and_fem_agree_on_a_drawn_train"): 63,
     ("test_trains", "test_the_report_judges_the_envelopes_and_fails_one_that_cannot_resolve"): 40,
     ("test_trains", "test_a_train_sweep_records_each_train_beside_one_axle_and_resumes"): 34,
-    ("test_properties", "test_a_drawn_graded_segment_s_staircase_converges_at_second_order"): 62,
+    ("test_properties", "test_a_drawn_graded_segment_s_staircase_converges_at_second_order"): 10,
     ("test_properties", "test_methods_agree_on_two_segment_cases"): 53,
-    ("test_properties", "test_a_drawn_graded_segment_by_global_modes_is_the_fe_s"): 50,
+    ("test_properties", "test_a_drawn_graded_segment_by_global_modes_is_the_fe_s"): 14,
     ("test_estimates", "test_own_estimate_bounds_the_true_error_within_a_factor_10", "train_case_study_2-"): 95,
-    ("test_estimates", "test_own_estimate_bounds_the_true_error_within_a_factor_10", "design_bridge_approach-"): 62,
-    ("test_spectrum", "test_study_outputs"): 53,
+    ("test_estimates", "test_own_estimate_bounds_the_true_error_within_a_factor_10", "design_bridge_approach-"): 34,
+    ("test_spectrum", "test_study_outputs"): 12,
     ("test_sweep", "test_a_vehicle_sweep_keeps_each_tracks_contact_force_as_the_fe_carries_it"): 32,
-    ("test_transition", "test_the_global_modes_estimate_covers_the_staircase_against_a_finer_one"): 30,
+    ("test_transition", "test_the_global_modes_estimate_covers_the_staircase_against_a_finer_one"): 5,
 }
 
 

@@ -45,6 +45,8 @@ def test_homogeneous_limit_three_unequal_segments_clamped():
 
 PAPER_8 = [(100.0, 427e3), (100.0, 8 * 427e3)]
 THREE = [(37.0, 2e6), (81.0, 40e6), (23.0, 0.5e6)]
+# seven unequal segments: above analytic.assembly.BANDED_SEGMENTS, the banded factorisations
+SEVEN_SEGMENTS = [(11.0, 2e6), (7.0, 9e6), (23.0, 0.8e6), (5.0, 40e6), (17.0, 3e6), (9.0, 15e6), (13.0, 1.5e6)]
 
 
 @pytest.mark.parametrize("segs,supports", [(PAPER_8, ("pinned", "pinned")), (THREE, ("clamped", "clamped"))])
@@ -81,7 +83,7 @@ def subset(ms, sel):
 
 
 @pytest.mark.parametrize("segs,supports", [([(400.0, 427e3), (400.0, 8 * 427e3)], ("pinned", "pinned")),
-                                           (THREE, ("clamped", "free"))])
+                                           (THREE, ("clamped", "free")), (SEVEN_SEGMENTS, ("pinned", "clamped"))])
 def test_shapes_orthonormal_continuous_and_supported(segs, supports):
     case = make_case(segs, supports=supports)
     found = gm.find(case, 2000)
@@ -219,3 +221,78 @@ def test_cli_modes_json(tmp_path):
     assert np.all(shapes[np.arange(3), np.argmax(np.abs(shapes), axis=1)] > 0)
     # cases with k1 < k2: every counted mode lies below sqrt(k_max / mu)
     assert sum(w < np.sqrt(854e3 / MU) for w in d["omega"]) == min(40, d["n_below_kmax"])
+
+
+def _staircase_beam(name: str, steps: int):
+    from analytic import staircase
+    return gm._Beam(staircase.staircase(cases.load(name), steps))
+
+
+def test_the_banded_continuity_determinant_is_the_dense_one_to_rounding_with_its_sign():
+    """Above analytic.assembly.BANDED_SEGMENTS the continuity determinant comes from a banded
+    LU; numpy's dense LU of the same matrix is the truth, at 300 excesses over the modes'
+    range of a 36-segment staircase (measured 7e-14 relative)."""
+    beam = _staircase_beam("design_bridge_approach", 34)
+    t = np.linspace(1e3, 3e8, 300)
+    series = np.abs(beam.p(t)) <= segments.SERIES_LIMIT
+    dense = np.linalg.det(gm.continuity_matrix(beam, t, series))
+    banded = gm.continuity_determinant(beam, t, series)
+    assert np.array_equal(np.sign(banded), np.sign(dense))
+    assert np.abs(banded - dense).max() <= 1e-11 * np.abs(dense).max()
+    assert np.all(np.abs(banded - dense) <= 1e-11 * np.abs(dense))
+
+
+def test_the_banded_null_vectors_are_the_least_singular_vectors_but_for_their_sign():
+    """At the roots of a 42-segment staircase the shapes' coefficients come from inverse
+    iteration on M^T M with M's banded LU; the SVD's right singular vector of the least
+    singular value is the truth (measured 3.7e-14)."""
+    beam = _staircase_beam("design_soft_soil", 40)
+    from analytic import staircase
+    t = gm.excesses(staircase.staircase(cases.load("design_soft_soil"), 40), 120)
+    series = np.abs(beam.p(t)) <= segments.SERIES_LIMIT
+    svd = np.linalg.svd(gm.continuity_matrix(beam, t, series))[2][:, -1, :]
+    banded = gm.continuity_null_vectors(beam, t, series)
+    assert np.allclose(np.linalg.norm(banded, axis=1), 1.0, rtol=1e-14, atol=0.0)
+    off = np.minimum(np.abs(banded - svd).max(axis=1), np.abs(banded + svd).max(axis=1))
+    assert off.max() < 1e-11
+
+
+@pytest.mark.parametrize("name,steps", [("design_bridge_approach", 34), ("design_soft_soil", 40)])
+def test_the_stiffness_inertia_counts_a_staircase_s_modes_right_a_hair_from_each_root(name, steps):
+    """The Wittrick-Williams count by banded LDL^T (analytic.assembly.negative_pivots) at 1e-13
+    relative above and below each of 300 roots, which the continuity determinant found to 1e-14:
+    mode n is counted exactly where it lies. (The dense eigenvalues of the same stiffness
+    miscounted 21 of these 600 probes on design_soft_soil.)"""
+    from analytic import staircase
+    case = staircase.staircase(cases.load(name), steps)
+    t = gm.excesses(case, 300)
+    beam = gm._Beam(case)
+    assert len(beam.ks) >= gm.assembly.BANDED_SEGMENTS
+    assert np.array_equal(beam.count(t * (1.0 + 1e-13)), np.arange(1, t.size + 1))
+    assert np.array_equal(beam.count(t * (1.0 - 1e-13)), np.arange(t.size))
+
+
+def test_the_banded_inertia_is_the_dense_eigenvalues_sign_count_on_random_banded_matrices():
+    """negative_pivots against numpy's eigenvalues on 200 random symmetric matrices of
+    half-bandwidth 3 (upper_band's storage), and the assembled band against the dense assembly."""
+    rng = np.random.default_rng(7)
+    from analytic import assembly
+    K = rng.standard_normal((200, 23, 23))
+    K = np.triu(np.tril(K + np.swapaxes(K, 1, 2), 3), -3)
+    assert np.array_equal(assembly.negative_pivots(assembly.upper_band(K, 3)), (np.linalg.eigvalsh(K) < 0).sum(axis=1))
+    beam = _staircase_beam("design_bridge_approach", 6)
+    t = np.linspace(-1e6, 3e8, 50)
+    dense, _, _ = assembly.assemble(beam.EI, beam.ks, beam.ls, t, beam.supports, beam.lref)
+    blocks, _, _ = assembly.segment_blocks(beam.EI, beam.ks, beam.ls, t, beam.lref)
+    assert np.array_equal(assembly.assemble_band(blocks, beam.supports), assembly.upper_band(dense, 3))
+
+
+
+def test_seven_segments_by_the_banded_factorisations_meet_the_50_digit_determinant():
+    """Seven unequal segments, above analytic.assembly.BANDED_SEGMENTS (the banded count and
+    determinant): frequencies against the 50-digit continuity determinant, as the dense path's
+    above (its shapes, by the banded null vectors, in test_shapes_orthonormal_continuous_and_supported)."""
+    case = make_case(SEVEN_SEGMENTS, supports=("pinned", "clamped"))
+    assert len(SEVEN_SEGMENTS) >= gm.assembly.BANDED_SEGMENTS
+    om = gm.frequencies(case, 1200)
+    assert precision.max_relative_difference(case, om, [1, 61, 1200]) <= 1e-11

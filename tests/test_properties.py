@@ -497,6 +497,10 @@ def test_a_drawn_train_by_global_modes_is_the_fe_s_one_march(d):
 
 
 @given(graded_case_dicts())
+@example({"beam": {"E": 210e9, "I": 3.0476190476190475e-05, "mu": 60.0},  # found: an exact zero pivot
+          "foundation": [{"length": 30.0, "k": 5e6},  # in the banded null vector of mode 13 (32 steps)
+                         {"length": 5.0, "k": 5e6, "k_end": 10e6, "shape": "linear"}, {"length": 30.0, "k": 10e6}],
+          "supports": {"left": "pinned", "right": "clamped"}, "load": {"P": 1e5, "v": 217.11852081087687}})
 @settings(max_examples=examples(4), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 def test_a_drawn_graded_segment_s_staircase_converges_at_second_order(d):
     """Midpoint k on each sub-segment: the error falls at least as count^-2, so halving the
