@@ -143,7 +143,11 @@ def transient() -> list[dict]:
     return rows
 
 
-def study(names, out) -> dict:
+def study(names, out, regions=FORMULATIONS, transients: bool = True) -> dict:
+    """The spectrum study of the cases ``names`` into ``out``/spectrum: every entry of their
+    [spectrum] tables, the paper's numbers, and the checks on the bundled case studies, which
+    cost most of it (some 90 % on a small table): case study 1's two-region spectrum in each
+    formulation of ``regions`` and, if ``transients``, case study 2's transient runs."""
     folder = Path(out) / "spectrum"
     entries = []
     beams = {}
@@ -171,9 +175,8 @@ def study(names, out) -> dict:
         e = one(replace(_with_k(base, 10e6), beam=fitted), h, THEORY_FORMULATION)
         e.update(beam=name, fitted_r2=fit["r2"])
         entries.append(e)
-    regions = [two_region(f) for f in FORMULATIONS]
-    metrics = {"entries": entries, "two_region": regions, "paper": _paper(entries, beams),
-               "transient": transient()}
+    metrics = {"entries": entries, "two_region": [two_region(f) for f in regions], "paper": _paper(entries, beams),
+               "transient": transient() if transients else []}
     figs = _figures(folder, entries, beams)
     write_json(folder / "metrics.json", metrics)
     write_atomic(folder / "report.md", _markdown(metrics, figs, beams))
@@ -354,19 +357,23 @@ def _markdown(m, figs, beams) -> str:
         L.append(f"| {e['beam']} | {e['theory']} | {e['k'] / 1e6:g} | {e['h']:.3g} | {e['element']} | {e['mass']} | "
                  f"{e['foundation']} | {_pct(a)} | {_pct(b)} | {_pct(_at_own(e, 100))} | {_pct(_at_own(e, 500))} | "
                  f"{e['swaps']} | {e['lowest_swapped'] or '-'} | {e['weak_matches']} |")
-    L += ["", "## The two-region beam of case study 1 (300 global modes, h = 0.25 m)", "",
-          "| element | mass | foundation | error at mode 100 | worst error | swaps | lowest swapped |",
-          "|---|---|---|---|---|---|---|"]
+    if m["two_region"]:
+        L += ["", "## The two-region beam of case study 1 (300 global modes, h = 0.25 m)", "",
+              "| element | mass | foundation | error at mode 100 | worst error | swaps | lowest swapped |",
+              "|---|---|---|---|---|---|---|"]
     for r in m["two_region"]:
         L.append(f"| {r['element']} | {r['mass']} | {r['foundation']} | {_pct(r['relative_error_100'])} | "
                  f"{_pct(r['worst_relative_error'])} | {r['swaps']} | {r['lowest_swapped'] or '-'} |")
-    L += ["", "## A transient run with each discretisation (case study 2, default h and dt)", "",
-          "| v (m/s) | element | DOFs | dt (s) | run time (s) | max error / peak vs global modes |",
-          "|---|---|---|---|---|---|"]
+    if m["transient"]:
+        L += ["", "## A transient run with each discretisation (case study 2, default h and dt)", "",
+              "| v (m/s) | element | DOFs | dt (s) | run time (s) | max error / peak vs global modes |",
+              "|---|---|---|---|---|---|"]
     for r in m["transient"]:
         L.append(f"| {r['v']:g} | {r['element']} | {r['dofs']} | {r['dt']:.3g} | {r['runtime_s']:.2f} | {r['max_rel']:.2e} |")
-    L += ["", "Both are limited by Newmark's period error at these steps; the spline space does it with "
-          "half the DOFs.", "", "## The paper's numbers: a difference of beam theory", ""]
+    if m["transient"]:
+        L += ["", "Both are limited by Newmark's period error at these steps; the spline space does it with "
+              "half the DOFs."]
+    L += ["", "## The paper's numbers: a difference of beam theory", ""]
     L += _paper_markdown(m["paper"], beams, m["entries"])
     L += ["## Figures", ""]
     for name, cap in figs:

@@ -111,8 +111,12 @@ v = 1.0
 k = [10e6]
 element_sizes = [1.0, 0.5]
 """.replace("mu = 119.87", "mu = 119.87\nA = 153.4e-4\nG = 80.77e9\nshear_coefficient = 0.4"))
-    m = spectrum.study([str(case)], tmp_path)
+    # of the bundled case studies' checks (90 % of the study's cost here) the consistent
+    # Hermite spectrum of case study 1's two regions: matched by shape, no mode swapped
+    m = spectrum.study([str(case)], tmp_path, regions=spectrum.FORMULATIONS[:1], transients=False)
     data = json.loads((tmp_path / "spectrum" / "metrics.json").read_text())
+    (region,) = data["two_region"]
+    assert region["swaps"] == 0 and region["lowest_swapped"] is None and data["transient"] == []
     e = data["entries"][0]
     for key in ("n_elements", "k", "EI", "mu", "length", "supports", "mass", "foundation", "relative_error"):
         assert key in e
