@@ -12,7 +12,12 @@ import pytest
 
 from test_sweep import TINY
 
-SWEEP = TINY.replace('"tiny_sweep"', '"signal_sweep"').replace("count = 4", "count = 40")
+# Speeds in the sweep: enough that two workers cannot finish them in the moment between the
+# second finished line and the signal (a point takes some 0.3 s), and few, since the test runs
+# the whole sweep twice more (was 40: 38 s a signal on 2 busy cores)
+SPEEDS = 16
+
+SWEEP = TINY.replace('"tiny_sweep"', '"signal_sweep"').replace("count = 4", f"count = {SPEEDS}")
 
 
 def children(pid: int) -> list[int]:
@@ -64,7 +69,7 @@ def test_a_signal_stops_the_workers_keeps_the_finished_points_and_the_resume_is_
     assert not [p for p in workers if alive(p)], "orphan workers"
     assert not list(out.rglob("*.tmp"))
     finished = [json.loads(line) for line in log.read_text().splitlines()]  # every line complete
-    assert 2 <= len(finished) < 40
+    assert 2 <= len(finished) < SPEEDS
     subprocess.run(sweep_command(case, out), check=True, capture_output=True, cwd=Path(__file__).resolve().parents[1])
     whole = tmp_path / "whole"
     subprocess.run(sweep_command(case, whole), check=True, capture_output=True,
