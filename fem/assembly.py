@@ -113,13 +113,10 @@ def system(case: Case, mesh: Mesh, mass: str = "consistent", foundation: str = "
 BAND = 3
 
 
-def band_storage(A: sp.spmatrix) -> np.ndarray:
-    """A symmetric matrix of half-bandwidth BAND in BLAS's upper band storage, Fortran order (for
-    dsbmv), refused if an entry lies outside the band (the storage would drop it)."""
-    coo = A.tocoo()
-    if coo.nnz and np.abs(coo.col - coo.row).max() > BAND:
-        raise ValueError(f"fem: a matrix wider than the half-bandwidth {BAND}")
-    return np.asfortranarray(to_banded(A, BAND))
+# The marches' matrix-vector products stay CSR (scipy.sparse), not BLAS's symmetric banded
+# dsbmv on this band, whose column-by-column kernel is the slower at every size measured
+# (2026-12-24, one core of an AMD EPYC Zen 1): 800 DOFs 21.5 us against 28.9 us, 1692 DOFs 33.8
+# against 45.5, 6844 DOFs (case study 2's vehicle mesh) 190 against 384.
 
 
 def to_banded(A: sp.spmatrix, bandwidth: int = BAND) -> np.ndarray:

@@ -44,11 +44,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import blas, cholesky_banded, lapack
+from scipy.linalg import cholesky_banded, lapack
 
 from cases.vehicle import Profile
 
-from .assembly import BAND, band_storage, to_banded
+from .assembly import BAND, to_banded
 from .newmark import Coefficients, _initial_acceleration
 
 
@@ -155,10 +155,7 @@ class VehicleMarch:
             Keff = Keff + (1 + alpha) * co.a1 * self.C
         # factored once: every step and every element's contact columns reuse it
         self.chol = cholesky_banded(to_banded(Keff, BAND), lower=False)
-        # M and C in the same banded storage: a step's products by BLAS's symmetric banded
-        # matrix-vector product (scipy.sparse's dispatch costs more than the product here)
-        self.M_band = band_storage(self.M)
-        self.C_band = band_storage(self.C) if self.C is not None else None
+        # a step's products by M and C stay CSR (fem.assembly, beside BAND)
         self.to_free = sysm.to_free
         # one cache of K_eff^-1's columns per axle: each crosses its own elements
         self.columns = [ContactColumns(self.chol, self.to_free, self.n) for _ in case.load.vehicle.offsets]
@@ -216,9 +213,9 @@ class VehicleMarch:
                 if loads[j]:
                     Y[:, j] = self.columns[j].of(int(e)) @ shape
         if a == 0.0:  # solve for u_(n+1) itself (fem.newmark's shortcut): one product fewer
-            rhs = blas.dsbmv(BAND, 1.0, self.M_band, co.a0 * u + co.a2 * vel + co.a3 * acc)
+            rhs = self.M @ (co.a0 * u + co.a2 * vel + co.a3 * acc)
             if self.C is not None:
-                rhs += blas.dsbmv(BAND, 1.0, self.C_band, co.a1 * u + co.a4 * vel + co.a5 * acc)
+                rhs += self.C @ (co.a1 * u + co.a4 * vel + co.a5 * acc)
             u_star, _ = lapack.dpbtrs(self.chol, rhs, lower=0)
             u_star -= u
             u_star += Y @ loads

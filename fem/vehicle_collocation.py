@@ -42,10 +42,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse.linalg
-from scipy.linalg import blas
 
 from .collocation import GaussLegendre, StageMatrices, StageStep
-from .assembly import BAND, band_storage
+from .assembly import BAND
 from .vehicle import VehicleHistory, axles_on_beam, contact_path
 
 
@@ -133,9 +132,9 @@ class CollocationMarch:
         self.own = OwnStages.of(rule, self.Mv, self.Cv, self.Kv, dt)
         self.W, self.k_c, self.unilateral = vehicle.weight, vehicle.k_contact, vehicle.unilateral
         self.axles = A = len(vehicle.offsets)
-        # C enters through the stage matrices alone (the stages' velocities are the unknowns)
-        self.M_band = band_storage(sysm.M)
-        self.K_band = band_storage(sysm.K)
+        # C enters through the stage matrices alone (the stages' velocities are the unknowns);
+        # M and K stay CSR: their products beat BLAS's banded dsbmv (fem.assembly, beside BAND)
+        self.M, self.K = sysm.M, sysm.K
         self.kept = range(rule.lam.size)
         self.P = rule.T * rule.lam  # (s, kept): T Lambda
         step = StageStep.of(rule, dt)
@@ -151,8 +150,7 @@ class CollocationMarch:
 
     def free_stages(self, u, vel) -> list:
         """Vt0_k: the transformed stages without the contact forces."""
-        Mv_n = blas.dsbmv(BAND, 1.0, self.M_band, vel)
-        Ku_n = blas.dsbmv(BAND, 1.0, self.K_band, u)
+        Mv_n, Ku_n = self.M @ vel, self.K @ u
         return [self.matrices.solve(j, self.from_velocity[j] * Mv_n - self.from_displacement[j] * Ku_n)
                 for j in self.kept]
 
