@@ -296,3 +296,21 @@ def test_seven_segments_by_the_banded_factorisations_meet_the_50_digit_determina
     assert len(SEVEN_SEGMENTS) >= gm.assembly.BANDED_SEGMENTS
     om = gm.frequencies(case, 1200)
     assert precision.max_relative_difference(case, om, [1, 61, 1200]) <= 1e-11
+
+
+@pytest.mark.parametrize("theory", ["rayleigh", "timoshenko"])
+def test_a_theory_staircase_s_banded_count_is_the_dense_eigenvalues_sign_count(theory):
+    """The Rayleigh and Timoshenko paths count by the same banded LDL^T from BANDED_SEGMENTS
+    segments: against the sign count of numpy's eigenvalues of the same stiffness at 300
+    excesses over the first 60 modes of a 10-segment staircase."""
+    from dataclasses import replace
+
+    from analytic import staircase, theory_modes
+    base = cases.load("design_bridge_approach")
+    beam = replace(base.beam, A=7.67e-3, G=80.77e9, shear_coefficient=0.4).with_theory(theory)
+    case = staircase.staircase(replace(base, beam=beam), 8)
+    counting = theory_modes.Beam(case)
+    assert len(counting.ks) >= gm.assembly.BANDED_SEGMENTS
+    probes = np.linspace(-0.9 * counting.kmin, theory_modes.excesses(case, 60)[-1], 300)
+    K, J0 = counting.stiffness(probes)
+    assert np.array_equal(counting.count(probes), J0 + (np.linalg.eigvalsh(K) < 0).sum(axis=1))
