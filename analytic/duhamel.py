@@ -39,19 +39,30 @@ def damped_pair(a, omega2, tau):
     a, omega2, tau = np.broadcast_arrays(*(np.asarray(v, float) for v in (a, omega2, tau)))
     b2 = omega2 - a * a
     under = b2 >= 0.0
+    if under.all():  # a track's modes, as a rule: only the under-damped branch is made
+        return _under_damped_pair(a, np.sqrt(b2), tau)
     b = np.sqrt(np.where(under, b2, 0.0))
     beta = np.sqrt(np.where(under, 0.0, -b2))
-    decay = np.exp(-a * tau)
+    C_u, S_u = _under_damped_pair(a, b, tau)
     with np.errstate(invalid="ignore", divide="ignore"):
-        C_u = decay * np.cos(b * tau)
-        S_u = np.where(b * tau > 0.0, decay * np.sin(b * tau) / np.where(b > 0, b, 1.0), tau * decay)
         # over-damped: a - beta = omega^2/(a + beta) avoids cancellation for heavy damping
         slow = np.exp(-tau * omega2 / np.where(a + beta > 0, a + beta, 1.0))
         fast = np.exp(-(a + beta) * tau)
         C_o = 0.5 * (slow + fast)
         S_o = np.where(beta * tau > 0.0, slow * (-np.expm1(-2.0 * beta * tau)) /
-                       (2.0 * np.where(beta > 0, beta, 1.0)), tau * decay)
+                       (2.0 * np.where(beta > 0, beta, 1.0)), tau * np.exp(-a * tau))
     return np.where(under, C_u, C_o), np.where(under, S_u, S_o)
+
+
+def _under_damped_pair(a, b, tau):
+    """C and S of :func:`damped_pair` for b = sqrt(omega^2 - a^2) >= 0 (S = tau exp(-a tau)
+    where b tau = 0)."""
+    decay = np.exp(-a * tau)
+    bt = b * tau
+    if (bt > 0.0).all():
+        return decay * np.cos(bt), decay * np.sin(bt) / b
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return decay * np.cos(bt), np.where(bt > 0.0, decay * np.sin(bt) / np.where(b > 0, b, 1.0), tau * decay)
 
 
 def roots(a, omega2):
@@ -80,8 +91,12 @@ def phi1(z):
     """(exp(z) - 1)/z, equal to 1 at z = 0."""
     z = np.asarray(z, complex)
     small = np.abs(z) < 1e-8
-    safe = np.where(small, 1.0, z)
-    return np.where(small, 1.0 + 0.5 * z, expm1_complex(safe) / safe)
+    if not small.any():
+        return expm1_complex(z) / z
+    out = np.array(1.0 + 0.5 * z, complex)
+    large = ~small
+    out[large] = expm1_complex(z[large]) / z[large]
+    return out
 
 
 def forced(s, e0, a, omega2, tau):
@@ -100,18 +115,39 @@ def forced(s, e0, a, omega2, tau):
     r2 = np.where(near_plus, rm, rp)
     _, S = damped_pair(a, omega2, tau)
     z = (s - r1) * tau
+    # Each branch below is made only where some element takes it (np.where would pick the same
+    # elements): on a track's modes and passes the large-exponent and degenerate branches are
+    # rare, and making them everywhere tripled the cost of every pass.
+    expanding = z.real < 1.0
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         # g[s, r1] * exp(e0): expm1 form unless exp(z) itself would be large
-        g1_small = np.exp(e0 + r1 * tau) * tau * phi1(np.where(z.real < 1.0, z, 0.0))
-        g1_large = (np.exp(e0 + s * tau) - np.exp(e0 + r1 * tau)) / np.where(z.real < 1.0, 1.0, s - r1)
-        g1 = np.where(z.real < 1.0, g1_small, g1_large)
+        if expanding.all():
+            g1 = np.exp(e0 + r1 * tau) * tau * phi1(z)
+        else:  # each form on its own elements only
+            g1 = np.empty(z.shape, complex)
+            e0_, tau_, r1_, s_ = (np.broadcast_to(v, z.shape) for v in (e0, tau, r1, s))
+            for part, small in ((expanding, True), (~expanding, False)):
+                e, t, r = e0_[part], tau_[part], r1_[part]
+                g1[part] = (np.exp(e + r * t) * t * phi1(z[part]) if small else
+                            (np.exp(e + s_[part] * t) - np.exp(e + r * t)) / (s_[part] - r))
         eS = np.exp(e0) * S
         d2 = s - r2
         degenerate = np.abs(d2 * tau) < 1e-7  # s = r1 = r2: critical damping at resonance
-        q = np.where(degenerate, 0.5 * tau * tau * np.exp(e0 + s * tau),
-                     (g1 - eS) / np.where(degenerate, 1.0, d2))
+        d2 = np.broadcast_to(d2, g1.shape)
+        q = (g1 - eS) / d2 if not degenerate.any() else _degenerate_where(degenerate, g1 - eS, d2, e0, s, tau)
     dq = s * q + eS
     return q, dq
+
+
+def _degenerate_where(degenerate, numerator, d2, e0, s, tau):
+    """numerator / d2, and tau^2 exp(e0 + s tau) / 2 where ``degenerate`` (s = r1 = r2:
+    critical damping at resonance, or tau = 0), each on its own elements."""
+    q = np.empty(numerator.shape, complex)
+    e0_, s_, tau_ = (np.broadcast_to(v, q.shape)[degenerate] for v in (e0, s, tau))
+    q[degenerate] = 0.5 * tau_ * tau_ * np.exp(e0_ + s_ * tau_)
+    rest = ~degenerate
+    q[rest] = numerator[rest] / d2[rest]
+    return q
 
 
 def ramp(alpha, beta, a, omega2, tau):
