@@ -348,20 +348,24 @@ def _uniform_grid(times) -> tuple[float, float, int] | None:
     return dt, max(0.0, times[0] - m0 * dt), m0
 
 
-def refined_extremes(w: np.ndarray, own: np.ndarray, window=(-np.inf, np.inf)):
-    """Per column of w (samples, X): the largest value over the rows marked ``own`` and its
-    (fractional) row, refined by the quartic through the best row and two neighbours on each
+def refined_extremes(w: np.ndarray, own: np.ndarray, window=(-np.inf, np.inf), sign: float = 1.0):
+    """Per column of ``sign`` w (samples, X): the largest value over the rows marked ``own`` and
+    its (fractional) row, refined by the quartic through the best row and two neighbours on each
     side (the best row itself where they do not exist). Rows are one step apart; ``window``
-    bounds the fractional rows the refinement may pick (in rows)."""
+    bounds the fractional rows the refinement may pick (in rows). ``sign`` -1 finds the extremes
+    of -w without making it (the first of equal values, as of -w)."""
     rows = np.flatnonzero(own)
-    k = rows[np.argmax(w[rows], axis=0)]
+    lo, hi = rows[0], rows[-1] + 1
+    owned = w[lo:hi] if rows.size == hi - lo else w[rows]  # a view where the rows run on
+    best = np.argmax(owned, axis=0) if sign > 0 else np.argmin(owned, axis=0)
+    k = rows[best]
     cols = np.arange(w.shape[1])
-    value = w[k, cols].astype(float)
+    value = sign * w[k, cols].astype(float)
     where = k.astype(float)
     inner = (k >= 2) & (k <= w.shape[0] - 3)
     if inner.any():
         c, kk = cols[inner], k[inner]
-        samples = np.stack([w[kk + n, c] for n in range(-2, 3)])  # (5, C)
+        samples = sign * np.stack([w[kk + n, c] for n in range(-2, 3)])  # (5, C)
         sub = _QUARTIC @ samples  # (SUBSAMPLES, C)
         at = kk[None, :] + _S[:, None]
         sub = np.where((at >= window[0]) & (at <= window[1]), sub, -np.inf)
@@ -430,7 +434,7 @@ def envelope(modes: modal.ModeSet, case: Case, v: float, x, t_first: float, t_la
             if static:
                 w += static_block(series, a, b, x.size, rate)
             for sign, best, when in ((1.0, down, t_down), (-1.0, up, t_up)):
-                value, row = refined_extremes(sign * w, own, window)
+                value, row = refined_extremes(w, own, window, sign)
                 better = value > best
                 best[better] = value[better]
                 when[better] = t_first + (a + row[better]) * dt
