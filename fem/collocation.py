@@ -109,6 +109,8 @@ class Window:
     def at(self, dofs: np.ndarray) -> np.ndarray:
         """The columns' rows at ``dofs`` (any shape): dofs.shape + (4,), zero outside the window."""
         index = dofs - self.lo
+        if index.min() >= 0 and index.max() < self.values.shape[0]:
+            return self.values[index]  # as a rule: a step's contacts lie well inside the window
         inside = (index >= 0) & (index < self.values.shape[0])
         out = np.zeros(dofs.shape + (4,), self.values.dtype)
         out[inside] = self.values[index[inside]]
