@@ -419,6 +419,27 @@ def test_a_train_sweep_records_each_train_beside_one_axle_and_resumes(tmp_path):
     assert (folder / "sweep.jsonl").read_text() == before  # nothing recomputed
 
 
+def test_a_train_sweep_computes_only_the_points_its_regions_read_and_finds_the_whole_grid_s_maxima(tmp_path):
+    # the region maxima from the points some region holds, against those of the envelope on the
+    # whole grid (the points next to the supports included): a point's envelope is its own
+    from compare.sweep import trains as train_sweep
+    path = tmp_path / "tiny_train_sweep.toml"
+    path.write_text(SWEEP_TOML)
+    case = train_sweep.with_train(cases.load(str(path)), "HSLM-A1")
+    x = train_sweep.grid(case, train_sweep.DX)
+    used = np.any(list(train_sweep.masks(case, x).values()), axis=0)
+    assert not used.all()  # the excluded metres next to the supports are left out
+    ready = methods.prepare(case, train_sweep.SWEEP_METHOD, {**train_sweep.SWEEP_SETTINGS, "resolve_at":
+                            case.extra["sweep"]["v_max"], "period_samples": train_sweep.PERIOD_SAMPLES})
+    v = case.extra["sweep"]["v_max"]
+    whole = ready.envelope(v, x=case.from_left(x))
+    want = train_sweep.region_maxima(case, x, whole.down, whole.up)
+    got = train_sweep.envelope_maxima(case, v, x)
+    assert set(got) == set(want)
+    for key, value in want.items():
+        assert got[key] == pytest.approx(value, rel=1e-12), key
+
+
 def test_bad_train_sweeps_are_refused_by_name():
     d = case_dict(SEGMENTS)
     d["sweep"] = {"v_min": 10.0, "v_max": 20.0, "count": 2, "trains": ["HSLM-A11"]}

@@ -77,13 +77,18 @@ def _refined_max(values: np.ndarray, mask: np.ndarray) -> float | None:
 def envelope_maxima(case: Case, v: float, x: np.ndarray) -> dict:
     """One case's (train's or single force's) region maxima at v, at the points x (from the
     left end): the registry's envelope of the sweep's method at its settings (one preparation
-    per case, their modes and unit solves shared: :func:`compare.methods.prepare`)."""
+    per case, their modes and unit solves shared: :func:`compare.methods.prepare`). Only the
+    points some region holds are computed (a point's envelope is its own: the others' values
+    are never read), which leaves out the ``exclude`` m next to each support."""
     ready = methods.prepare(case, SWEEP_METHOD, {**SWEEP_SETTINGS, "period_samples": PERIOD_SAMPLES,
                                                  "resolve_at": case.extra["sweep"]["v_max"]})
+    used = np.any(list(masks(case, x).values()), axis=0)
     with warnings.catch_warnings():  # the sweep's resolution is its own, measured (module docstring)
         warnings.simplefilter("ignore", ResolutionWarning)
-        found = ready.envelope(v, x=case.from_left(x))
-    return region_maxima(case, x, found.down, found.up)
+        found = ready.envelope(v, x=case.from_left(x[used]))
+    down, up = np.full(x.size, -np.inf), np.full(x.size, -np.inf)
+    down[used], up[used] = found.down, found.up
+    return region_maxima(case, x, down, up)
 
 
 def point(case_ref: str, v: float) -> dict:
