@@ -23,7 +23,9 @@ each point's extreme by the quartic through the best sample and two neighbours e
 """
 from __future__ import annotations
 
+import bisect
 import math
+from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
@@ -144,8 +146,7 @@ def train_series(modes: modal.ModeSet, case: Case, v: float, x, t_first: float, 
         own = ph.phi + dt * np.arange(m_lo, m_hi + 1)
         Q = _cached_unit(cache, modes, unit, v, dt, ph.phi, m_lo, m_hi, rates)
         for d in range(rates + 1):
-            for j, n in zip(ph.axles, ph.shifts):
-                _add_shifted(q[d], Q[d], n - m_lo, P[j])
+            add_comb(q[d], Q[d], [n - m_lo for n in ph.shifts], P[list(ph.axles)])
         if not static:
             continue
         on = np.flatnonzero(own <= t_exit * (1 + 1e-12))  # own >= 0 already
@@ -160,8 +161,7 @@ def train_series(modes: modal.ModeSet, case: Case, v: float, x, t_first: float, 
         G = [np.ascontiguousarray(g) for g in G]
         for d in range(rates + 1):
             share = np.ascontiguousarray((travel**d * modes.shapes(positions, d) / modes.omega2[:, None]).T)
-            for j, n in zip(ph.axles, ph.shifts):
-                _add_shifted(q[d], share, n - m_lo - int(on[0]), -P[j])
+            add_comb(q[d], share, [n - m_lo - int(on[0]) for n in ph.shifts], -P[list(ph.axles)])
         corrections.append((G, m_lo + int(on[0]), P[list(ph.axles)], shifts))
     return TrainSeries(q, corrections)
 
@@ -206,6 +206,85 @@ def _cached_unit(cache, modes, unit, v, dt, phi, m_lo, m_hi, rates=0):
     if have is None or have[0].shape[0] <= m_hi:
         have = cache[key] = unit_coordinates(modes, unit, v, dt, phi, 0, m_hi, rates)
     return [part[m_lo:m_hi + 1] for part in have]
+
+
+# Axles of equal load whose shifts step by one stride, at least COMB_RUN of them, are added as one
+# running sum along the stride (three row passes, not one per axle): HSLM-A's N + 1 bogies a
+# coach length apart are two such runs of 19 to 25 axles. Below this a run gains nothing.
+COMB_RUN = 6
+# Strides tried from each axle: to its next few neighbours of equal load (the runs of a train's
+# coaches interleave at most this many: HSLM-A's bogies are two).
+COMB_NEIGHBOURS = 3
+
+
+def comb_runs(shifts, weights) -> tuple[list, list]:
+    """The axles (``shifts`` in rows, ``weights`` their loads) as runs (first shift, stride,
+    count, weight) of at least COMB_RUN equal loads at equal strides, and the rest as (shift,
+    weight): greedily, from the first shift on, each axle's longest run to one of its next
+    COMB_NEIGHBOURS of equal load.
+
+    >>> comb_runs([0, 3, 10, 20, 30, 40, 50, 60, 61], [1.0] * 9)
+    ([(0, 10, 7, 1.0)], [(3, 1.0), (61, 1.0)])
+    """
+    left = Counter(zip((int(n) for n in shifts), (float(w) for w in weights)))
+    by_weight: dict = {}
+    for n, w in sorted(left):
+        by_weight.setdefault(w, []).append(n)
+    runs, rest = [], []
+    for n0, w in sorted(left):
+        same = by_weight[w]
+        while left[(n0, w)] > 0:
+            after = bisect.bisect_right(same, n0)  # the next few of equal load not yet taken
+            later = [n for n in same[after:after + 4 * COMB_NEIGHBOURS] if left[(n, w)] > 0][:COMB_NEIGHBOURS]
+            best, stride = 1, 0
+            for n in later:
+                count = 1
+                while left[(n0 + count * (n - n0), w)] > 0:
+                    count += 1
+                if count > best:
+                    best, stride = count, n - n0
+            if best < COMB_RUN:
+                rest.append((n0, w))
+                left[(n0, w)] -= 1
+                continue
+            runs.append((n0, stride, best, w))
+            for i in range(best):
+                left[(n0 + i * stride, w)] -= 1
+    return runs, rest
+
+
+def add_comb(out: np.ndarray, values: np.ndarray, shifts, weights) -> None:
+    """out[k] += sum_j weights_j values[k + shifts_j] wherever both rows exist: the runs of
+    :func:`comb_runs` by :func:`_add_run`, the other axles one by one."""
+    runs, rest = comb_runs(shifts, weights)
+    for n0, stride, count, w in runs:
+        _add_run(out, values, n0, stride, count, w)
+    for n, w in rest:
+        _add_shifted(out, values, n, w)
+
+
+def _add_run(out: np.ndarray, values: np.ndarray, n0: int, stride: int, count: int, weight: float) -> None:
+    """out[k] += weight sum_(i < count) values[k + n0 + i stride] (rows outside values are zero).
+
+    The sum T(k) obeys T(k + L) = T(k) + V(k + n0 + count L) - V(k + n0), L the stride: the
+    first L rows take the count shifted rows, and every later block of L rows the block before
+    it, one row entering and one leaving. Its rounding grows with the blocks, about
+    K / L eps of the run's largest row (1e-14 for a passage of 50 coaches)."""
+    K, L = out.shape[0], stride
+    if K <= 2 * L:  # too short for the recurrence to gain
+        for i in range(count):
+            _add_shifted(out, values, n0 + i * L, weight)
+        return
+    total = np.zeros((L,) + out.shape[1:])
+    for i in range(count):
+        _add_shifted(total, values, n0 + i * L)
+    _axpy(weight, total, out[:L])
+    for k in range(L, K, L):
+        rows = min(L, K - k)
+        block = total[:rows]
+        _add_shifted(block, values, k - L + n0 + count * L)  # the row entering
+        _add_shifted(block, values, k - L + n0, -1.0)  # and the one leaving
+        _axpy(weight, block, out[k:k + rows])
 
 
 def _add_shifted(out: np.ndarray, values: np.ndarray, shift: int, scale: float = 1.0) -> None:
@@ -501,6 +580,5 @@ def static_envelope(case: Case, x, step: float | None = None):
         travel = ph.phi + step * np.arange(on_beam)
         travel = travel[travel <= path * (1 + 1e-12)]
         G = np.ascontiguousarray(statics.green(case, case.load_start + case.load.direction * travel, x))
-        for j, n in zip(ph.axles, ph.shifts):
-            _add_shifted(w, G, n, axles[j].P)  # w[k] += P_j G[k + n_j]
+        add_comb(w, G, ph.shifts, [axles[j].P for j in ph.axles])  # w[k] += sum_j P_j G[k + n_j]
     return w.max(axis=0), (-w).max(axis=0)

@@ -5,10 +5,10 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 
 import cases
-from cases import Axle, CaseError, NotApplicable, train
+from cases import CaseError, NotApplicable, train
 from compare import methods
 from compare.cli import main
 from helpers import bare_span_train, case_dict, to_toml
@@ -256,6 +256,49 @@ def test_hslm_a5_over_a_20_m_bare_span_has_fryba_s_envelope():
     down, up = bare_span_envelope_truth(case, 100.0, env.x, *env.window)
     assert np.abs(env.down - down).max() <= 1e-4 * down.max()
     assert np.abs(env.up - up).max() <= 1e-4 * down.max()
+
+
+def _comb_by_axles(rows: int, values: np.ndarray, shifts, weights) -> np.ndarray:
+    """sum_j w_j values[k + n_j], k < rows, axle by axle (rows outside values are zero)."""
+    out = np.zeros((rows,) + values.shape[1:])
+    for n, w in zip(shifts, weights):
+        for k in range(rows):
+            if 0 <= k + n < values.shape[0]:
+                out[k] += w * values[k + n]
+    return out
+
+
+@settings(max_examples=40, deadline=None)
+@given(first=st.integers(-60, 60), stride=st.integers(1, 25), count=st.integers(1, 14),
+       second=st.integers(-60, 60), extra=st.lists(st.integers(-80, 80), max_size=6),
+       more_rows=st.integers(-40, 80), length=st.integers(1, 150), seed=st.integers(0, 2**31))
+@example(first=0, stride=5, count=10, second=2, extra=[], more_rows=50, length=150, seed=0)
+@example(first=-30, stride=7, count=9, second=40, extra=[3, 3], more_rows=0, length=60, seed=1)
+def test_a_comb_of_delayed_rows_is_the_sum_of_its_axles_whatever_its_runs(first, stride, count, second, extra,
+                                                                          more_rows, length, seed):
+    # two interleaved runs of one load at one stride (a train's bogies), a lighter axle on the
+    # first's lattice, stray axles (some doubled), shifts past either end of the values; the
+    # rows around twice the stride, where the running sum starts to recur
+    from analytic.envelope import add_comb
+    shifts = [first + i * stride for i in range(count)] + [second + i * stride for i in range(count)] + \
+        [first + count * stride] + extra + extra[:1]
+    weights = [2.0] * (2 * count) + [0.5] + [1.0] * (len(extra) + len(extra[:1]))
+    values = np.random.default_rng(seed).standard_normal((length, 3))
+    rows = max(1, 2 * stride + more_rows)
+    out = np.ones((rows, 3))
+    add_comb(out, values, shifts, weights)
+    want = 1.0 + _comb_by_axles(rows, values, shifts, weights)
+    assert np.abs(out - want).max() <= 1e-13 * (1.0 + np.abs(values).max() * sum(map(abs, weights)))
+
+
+def test_hslm_a_bogies_are_two_runs_of_n_plus_1_at_the_coach_length():
+    from analytic.envelope import comb_runs
+    # EN 1991-2 Table E.1: A1 has N = 18 coaches of D = 18 m, A10 N = 11 of 27 m
+    for name, coaches, coach_length in (("HSLM-A1", 18, 18.0), ("HSLM-A10", 11, 27.0)):
+        axles = train.train(name)
+        runs, rest = comb_runs([round(a.offset / 0.025) for a in axles], [a.P for a in axles])
+        assert [(r[1], r[2]) for r in runs] == [(round(coach_length / 0.025), coaches + 1)] * 2
+        assert len(rest) == len(axles) - 2 * (coaches + 1)
 
 
 @pytest.mark.parametrize("owned", [1023, 1024, 1025, 1026, 1027])
