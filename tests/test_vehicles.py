@@ -690,33 +690,30 @@ def test_a_light_leading_wheels_landing_throws_the_one_behind_it_off_the_rail():
     """Two 300 kg wheels 1 m apart over a 2 mm dip 0.5 m long at 40 m/s (25 g asked of each), by
     both methods: the leading wheel lets go in the dip's first half; its landing on the
     undamped rail throws the trailing wheel off before that one reaches the dip (measured: 0.1
-    ms after the landing, 0.8 m short of the dip's centre); F = 0 throughout every interval; the
-    bilateral train (which pulls instead) is another run; and the first two intervals of each
-    axle agree between the methods within half a millisecond. (Later the light wheels bounce
-    on, and the bounces drift apart between the methods, as repeated impacts do.)"""
+    ms after the landing, 0.8 m short of the dip's centre); F = 0 throughout every interval, where
+    a bilateral contact would pull (the unilateral wheel's test sets that law against the
+    bilateral run); and the first two intervals of each axle agree between the methods within
+    half a millisecond. (Later the light wheels bounce on, and the bounces drift apart between
+    the methods, as repeated impacts do.)"""
     dip = ({"kind": "cosine_dip", "position": 0.0, "length": 0.5, "depth": 2e-3},)
-    wheel = {"kind": "mass", "m_wheel": 300.0, "k_contact": 1e9, "offsets": [0.0, 1.0]}
+    wheel = {"kind": "mass", "m_wheel": 300.0, "k_contact": 1e9, "offsets": [0.0, 1.0], "contact": "unilateral"}
     intervals = {}
     for method in VEHICLE_METHODS:
-        found = {}
-        for contact in ("unilateral", "bilateral"):
-            case = vehicle_case(segments=UNILATERAL_TRACK, vehicle=dict(wheel, contact=contact), v=40.0,
-                                irregularities=dip)
-            # the FE's Gauss-Legendre march at its default 1.6e-4 s put the leading wheel's landing a
-            # sample (1e-4 s) early: 1.1 ms before the trailing one lets go; at 2e-5 s every interval
-            # is the global modes' and Newmark's at 1e-5 s to the sample
-            step = {"dt": 1e-5} if method == "global-modes" else {"dt": 2e-5}
-            found[contact] = methods.run(case, method, Run(40.0, (0.0,)), FAST[method] | step).vehicle
-        leading, trailing = found["unilateral"].axles
+        case = vehicle_case(segments=UNILATERAL_TRACK, vehicle=wheel, v=40.0, irregularities=dip)
+        # the FE's Gauss-Legendre march at its default 1.6e-4 s put the leading wheel's landing a
+        # sample (1e-4 s) early: 1.1 ms before the trailing one lets go; at 2e-5 s every interval
+        # is the global modes' and Newmark's at 1e-5 s to the sample
+        step = {"dt": 1e-5} if method == "global-modes" else {"dt": 2e-5}
+        leading, trailing = methods.run(case, method, Run(40.0, (0.0,)), FAST[method] | step).vehicle.axles
         for axle in (leading, trailing):
+            assert axle.contact_lost  # each wheel leaves the rail
             for start, end in axle.contact_lost:
                 inside = (axle.t >= start) & (axle.t <= end)
-                assert np.all(axle.contact_force[inside] == 0.0)
+                assert inside.any() and np.all(axle.contact_force[inside] == 0.0)
         (lead_start, lead_end), (trail_start, _) = leading.contact_lost[0], trailing.contact_lost[0]
         assert -0.25 < leading.x[np.searchsorted(leading.t, lead_start)] < 0.0
         assert lead_end < trail_start < lead_end + 1e-3
         assert trailing.x[np.searchsorted(trailing.t, trail_start)] < 0.0
-        assert not np.array_equal(found["unilateral"].contact_force, found["bilateral"].contact_force)
         intervals[method] = [np.array(axle.contact_lost[:2]) for axle in (leading, trailing)]
     for ours, theirs in zip(*intervals.values()):
         assert ours.shape == theirs.shape == (2, 2)
