@@ -212,8 +212,8 @@ def _cached_unit(cache, modes, unit, v, dt, phi, m_lo, m_hi, rates=0):
 # running sum along the stride (three row passes, not one per axle): HSLM-A's N + 1 bogies a
 # coach length apart are two such runs of 19 to 25 axles. Below this a run gains nothing.
 COMB_RUN = 6
-# Strides tried from each axle: to its next few neighbours of equal load (the runs of a train's
-# coaches interleave at most this many: HSLM-A's bogies are two).
+# Strides tried from each axle: to its next few neighbours of equal load, enough for runs that
+# interleave (HSLM-A's bogies make two, 2 to 3.5 m apart).
 COMB_NEIGHBOURS = 3
 
 
@@ -268,8 +268,9 @@ def _add_run(out: np.ndarray, values: np.ndarray, n0: int, stride: int, count: i
 
     The sum T(k) obeys T(k + L) = T(k) + V(k + n0 + count L) - V(k + n0), L the stride: the
     first L rows take the count shifted rows, and every later block of L rows the block before
-    it, one row entering and one leaving. Its rounding grows with the blocks, about
-    K / L eps of the run's largest row (1e-14 for a passage of 50 coaches)."""
+    it, one row entering and one leaving. Its rounding grows with the blocks, some K / L eps
+    of the run's largest row (measured: the HSLM sweep's maxima moved by at most 9.4e-15 of
+    themselves against the axle-by-axle sum)."""
     K, L = out.shape[0], stride
     if K <= 2 * L:  # too short for the recurrence to gain
         for i in range(count):
