@@ -296,8 +296,11 @@ def test_hslm_a_bogies_are_two_runs_of_n_plus_1_at_the_coach_length():
     # EN 1991-2 Table E.1: A1 has N = 18 coaches of D = 18 m, A10 N = 11 of 27 m
     for name, coaches, coach_length in (("HSLM-A1", 18, 18.0), ("HSLM-A10", 11, 27.0)):
         axles = train.train(name)
-        runs, rest = comb_runs([round(a.offset / 0.025) for a in axles], [a.P for a in axles])
-        assert [(r[1], r[2]) for r in runs] == [(round(coach_length / 0.025), coaches + 1)] * 2
+        tick = 0.0125  # m: every HSLM-A offset is a whole number of these (35.7625 m = 2861 ticks)
+        shifts = [a.offset / tick for a in axles]
+        assert all(abs(n - round(n)) < 1e-9 for n in shifts)
+        runs, rest = comb_runs([round(n) for n in shifts], [a.P for a in axles])
+        assert [(r[1], r[2]) for r in runs] == [(round(coach_length / tick), coaches + 1)] * 2
         assert len(rest) == len(axles) - 2 * (coaches + 1)
 
 
