@@ -16,6 +16,7 @@ first stiffness change, or from the midpoint of a single-segment beam;
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
 import sys
@@ -293,13 +294,31 @@ class Case:
     extra: dict = field(default_factory=dict, compare=False, hash=False)
     irregularities: tuple = ()  # the rail profile a vehicle follows (cases.vehicle), m from the first change
 
+    # -- identity -----------------------------------------------------------
+    # A graded zone's staircase may hold a million segments (a request the memory budget
+    # refuses, tests/test_reliability.py): the geometry below and the content's hash, which
+    # the registry keys its prepared solvers by, are computed once per case, not per call.
+    _CACHED = ("_content_hash",)
+
+    def __hash__(self) -> int:
+        cached = self.__dict__.get("_content_hash")
+        if cached is None:
+            cached = hash(tuple(getattr(self, f.name) for f in fields(self)
+                                if (f.compare if f.hash is None else f.hash)))
+            object.__setattr__(self, "_content_hash", cached)
+        return cached
+
+    def __getstate__(self) -> dict:
+        # str hashes differ between processes (PYTHONHASHSEED): a pickled case hashes afresh
+        return {k: v for k, v in self.__dict__.items() if k not in self._CACHED}
+
     # -- geometry -----------------------------------------------------------
-    @property
+    @functools.cached_property
     def length(self) -> float:
         """The beam's length, the segments' sum, m."""
         return math.fsum(s.length for s in self.foundation)
 
-    @property
+    @functools.cached_property
     def edges(self) -> tuple[float, ...]:
         """Segment boundaries from the left end: 0, x_1, ..., L."""
         out, x = [0.0], 0.0
@@ -309,12 +328,12 @@ class Case:
         out[-1] = self.length
         return tuple(out)
 
-    @property
+    @functools.cached_property
     def interfaces(self) -> tuple[float, ...]:
         """Positions of the stiffness changes from the left end."""
         return self.edges[1:-1]
 
-    @property
+    @functools.cached_property
     def origin(self) -> float:
         """Left-end coordinate of the reference point (first change, or midpoint)."""
         return self.interfaces[0] if len(self.foundation) > 1 else 0.5 * self.length

@@ -118,3 +118,25 @@ def test_bad_toml_file(tmp_path):
         cases.load(p)
     with pytest.raises(CaseError, match="neither a file nor a bundled case"):
         cases.load("no_such_case")
+
+
+def test_a_case_hashes_by_its_content_and_its_cached_hash_stays_in_its_process():
+    """The hash is computed once per case (a million-step staircase hashes for seconds), equal
+    for equal content, and not pickled: a string's hash differs between processes, so a case
+    sent to a worker hashes afresh there (here: under another PYTHONHASHSEED)."""
+    import os
+    import pickle
+    import subprocess
+    import sys
+    from dataclasses import replace
+    case = cases.load("case_study_2")
+    again = cases.load("case_study_2")
+    assert case is not again and case == again and hash(case) == hash(again)
+    assert hash(replace(case, name="other")) != hash(case)
+    blob = pickle.dumps(case)
+    assert "_content_hash" not in pickle.loads(blob).__dict__
+    code = ("import pickle, sys, cases; c = pickle.loads(sys.stdin.buffer.read()); "
+            "print(hash(c) == hash(cases.load('case_study_2')))")
+    env = {**os.environ, "PYTHONHASHSEED": "12345"}
+    out = subprocess.run([sys.executable, "-c", code], input=blob, capture_output=True, env=env, check=True)
+    assert out.stdout.strip() == b"True"
