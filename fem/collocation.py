@@ -156,6 +156,12 @@ class StageMatrices:
         self._columns = [OrderedDict() for _ in self.mu]
         self._half = [self.FIRST_WINDOW for _ in self.mu]
         self._window_factors = OrderedDict()
+        # Each band column's content as an integer: a window's matrix is known by its columns'
+        # ids, without copying it. Inside a segment of equal elements every window is the same
+        # matrix, and an element's columns there are the same numbers as its neighbour's, two
+        # DOFs on: they are solved once per distinct window, not once per element crossed.
+        self._column_ids = [_column_ids(ab) for ab in self.bands]
+        self._solutions = [OrderedDict() for _ in self.mu]
 
     def solve(self, k: int, rhs: np.ndarray) -> np.ndarray:
         kind, factor = self.factors[k]
@@ -176,20 +182,37 @@ class StageMatrices:
         first, last = int(dofs[free].min()), int(dofs[free].max())
         while True:
             lo, hi = max(0, first - self._half[k]), min(self.n, last + 1 + self._half[k])
-            rhs = np.zeros((hi - lo, 4))
-            rhs[dofs[free] - lo, np.flatnonzero(free)] = 1.0
-            values = self._solve_window(k, lo, hi, rhs)
+            values = self._window_solution(k, lo, hi, dofs, free)
             peak = np.abs(values).max()
             cut = max(np.abs(values[0]).max() if lo > 0 else 0.0, np.abs(values[-1]).max() if hi < self.n else 0.0)
             if cut <= self.WINDOW_CUT * peak:
                 break
             self._half[k] *= 2  # and keep it: the decay is the matrix's, the same everywhere
-        values[:, ~free] = 0.0
+        if not free.all():  # a constrained DOF's column (its unit load was 0 already)
+            values = values.copy(order="K")  # its layout kept: the products round alike
+            values[:, ~free] = 0.0
         window = Window(lo, values)
         cache[element] = window
         if len(cache) > self.CACHED_ELEMENTS:
             cache.popitem(last=False)
         return window
+
+    def _window_solution(self, k: int, lo: int, hi: int, dofs: np.ndarray, free: np.ndarray) -> np.ndarray:
+        """The window's solve for unit loads at ``dofs``, once per distinct window matrix and
+        relative position of the loaded DOFs (the same bytes in, the same bytes out)."""
+        key = (self._column_ids[k][lo:hi].tobytes(), (dofs[free] - lo).tobytes(), free.tobytes())
+        solutions = self._solutions[k]
+        if key in solutions:
+            solutions.move_to_end(key)
+            return solutions[key]
+        rhs = np.zeros((hi - lo, 4))
+        rhs[dofs[free] - lo, np.flatnonzero(free)] = 1.0
+        values = self._solve_window(k, lo, hi, rhs)
+        values.setflags(write=False)  # shared by every element with this window
+        solutions[key] = values
+        if len(solutions) > self.CACHED_WINDOWS:
+            solutions.popitem(last=False)
+        return values
 
     def _solve_window(self, k: int, lo: int, hi: int, rhs: np.ndarray) -> np.ndarray:
         """S_k restricted to the DOFs lo .. hi - 1 (its band cut there), solved for ``rhs``."""
@@ -204,6 +227,11 @@ class StageMatrices:
         """The factored window of S_k, factored once per distinct window: inside a segment of
         equal elements every window is the same matrix (the same bytes), so the march factors
         a few windows (near the ends and the changes), not one per element it crosses."""
+        key = (k, self._column_ids[k][lo:hi].tobytes())
+        factors = self._window_factors
+        if key in factors:
+            factors.move_to_end(key)
+            return factors[key]
         band, ab = self.band, self.bands[k][:, lo:hi].copy()
         size = hi - lo
         rows = np.arange(ab.shape[0])[:, None]
@@ -214,16 +242,18 @@ class StageMatrices:
         else:  # general storage: ab[2 band + i - j, j]
             i = cols + rows - 2 * band
             ab[(i < 0) | (i >= size)] = 0.0
-        key = (k, ab.tobytes())
-        factors = self._window_factors
-        if key in factors:
-            factors.move_to_end(key)
-            return factors[key]
         factor = cholesky_banded(ab, lower=False) if real else _band_lu(ab, band)
         factors[key] = factor
         if len(factors) > self.CACHED_WINDOWS:
             factors.popitem(last=False)
         return factor
+
+
+def _column_ids(ab: np.ndarray) -> np.ndarray:
+    """An integer per column of the band storage ``ab``, equal where the columns' bytes are."""
+    columns = np.ascontiguousarray(ab.T)
+    rows = columns.view(np.dtype((np.void, columns.dtype.itemsize * columns.shape[1]))).ravel()
+    return np.unique(rows, return_inverse=True)[1].astype(np.int64)
 
 
 def _band_lu(ab: np.ndarray, band: int):

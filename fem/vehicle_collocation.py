@@ -112,6 +112,14 @@ class StagePaths:
         self.ridge_end = np.stack([p[4][0] for p in end], axis=1)
         self.ridge_slope_end = np.stack([p[4][1] for p in end], axis=1)
         self.on_end = axles_on_beam(case, v, grid, offsets, t_end)
+        # The steps where every axle is on the beam at every stage, and in one element (the
+        # rule on a single vehicle: a step travels a quarter element), and that element: their
+        # contact system needs no search for the elements under the contacts.
+        steps = shape[0]
+        on_flat, element_flat = self.on.reshape(steps, -1), self.element.reshape(steps, -1)
+        self.first_element = element_flat[np.arange(steps), on_flat.argmax(axis=1)]
+        self.all_on = on_flat.all(axis=1)
+        self.one_element = self.all_on & (element_flat == self.first_element[:, None]).all(axis=1)
 
 
 class CollocationMarch:
@@ -147,6 +155,8 @@ class CollocationMarch:
         self.loading = step.loading  # a stage force's share in Vt_k: mu_k Tinv_kj, (kept, s)
         self.R = np.kron(self.own.R, np.eye(A))  # axle a's stage j to its stage i (stage-major, like G)
         self.eye = np.eye(stages * A)
+        self.springs = self.eye / self.k_c - self.R  # the contact system of a step with every axle on
+        self.everyone = np.nonzero(np.ones((stages, A), bool))  # (stage, axle) of every contact
 
     def free_stages(self, u, vel) -> list:
         """Vt0_k: the transformed stages without the contact forces."""
@@ -164,9 +174,12 @@ class CollocationMarch:
         w0 = (N * u[dofs]).sum(axis=-1)
         for j in self.kept:
             w0 += dt * rule.weight[j] * (self.P[:, j, None] * (N * stage0[j][dofs]).sum(axis=-1)).real
-        stage_of, axle_of = np.nonzero(on)
-        sources = {int(e): (stage_of[el[stage_of, axle_of] == e], axle_of[el[stage_of, axle_of] == e])
-                   for e in np.unique(el[stage_of, axle_of])}
+        if paths.one_element[k]:
+            sources = {int(paths.first_element[k]): self.everyone}
+        else:
+            stage_of, axle_of = np.nonzero(on)
+            sources = {int(e): (stage_of[el[stage_of, axle_of] == e], axle_of[el[stage_of, axle_of] == e])
+                       for e in np.unique(el[stage_of, axle_of])}
         s, A = on.shape
         G = np.zeros((s, A, s, A))
         for j in self.kept:
@@ -183,8 +196,12 @@ class CollocationMarch:
         global modes' lift-off, stage by stage."""
         on = self.paths.on[k].ravel()
         z0 = (state @ self.own.Pz.T).T  # (s, A): the wheels' stage displacements without increments
-        system = np.where(on[:, None], self.eye / self.k_c - self.R + G * on[None, :], self.eye)
-        rhs = np.where(on, (z0 - w0 - self.paths.ridge[k]).ravel() - G @ (on * self.W), 0.0)
+        if self.paths.all_on[k]:
+            system = self.springs + G
+            rhs = (z0 - w0 - self.paths.ridge[k]).ravel() - G @ (on * self.W)
+        else:  # an axle off the beam at a stage: its row dF = 0
+            system = np.where(on[:, None], self.springs + G * on[None, :], self.eye)
+            rhs = np.where(on, (z0 - w0 - self.paths.ridge[k]).ravel() - G @ (on * self.W), 0.0)
         increment = np.linalg.solve(system, rhs)
         if not self.unilateral:
             return increment

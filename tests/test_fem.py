@@ -185,15 +185,19 @@ def test_refusals():
 def test_the_stage_matrices_windowed_columns_are_the_whole_beams_solve_to_rounding(stages):
     """The Gauss-Legendre march solves each element's four columns of (M + mu C + mu^2 K)^-1 on a
     window of the DOFs around it (fem.collocation.StageMatrices.columns): against the same
-    columns solved on the whole beam, at the pinned end (a constrained DOF: a zero column) and
-    inside, for every eigenvalue of the collocation matrix, real and complex."""
+    columns solved on the whole beam, at the pinned end (a constrained DOF: a zero column),
+    inside a segment and on either side of its change, for every eigenvalue of the collocation
+    matrix, real and complex. Inside a segment an element's window is its neighbour's matrix,
+    its columns the same numbers two DOFs on: solved once."""
     from fem.collocation import GaussLegendre, StageMatrices
     case = make_case(((30.0, 20e6), (30.0, 40e6)), damping={"c": 5e3})
     sysm = fem_solve.setup(case, 100.0, {"element_size": 0.1}).system
     n = sysm.K.shape[0]
     matrices = StageMatrices(GaussLegendre.of(stages), sysm.M, sysm.C, sysm.K, 1e-4, 3)
     for k in range(matrices.mu.size):
-        for element, dofs in ((0, np.array([-1, 0, 1, 2])), (300, np.arange(599, 603))):
+        elements = (0, 100, 101, 299, 300)  # element e's DOFs are 2 e - 1 .. 2 e + 2 (DOF 0 pinned)
+        for element, dofs in zip(elements, (np.array([-1, 0, 1, 2]), *(np.arange(2 * e - 1, 2 * e + 3)
+                                                                        for e in elements[1:]))):
             window = matrices.columns(k, element, dofs)
             free = dofs >= 0
             rhs = np.zeros((n, 4), complex)
@@ -202,6 +206,7 @@ def test_the_stage_matrices_windowed_columns_are_the_whole_beams_solve_to_roundi
             whole[:, ~free] = 0.0
             assert window.values.shape[0] < n / 2  # a window, not the beam
             assert np.abs(window.at(np.arange(n)) - whole).max() < 1e-13 * np.abs(whole).max()
+        assert matrices.columns(k, 101, np.arange(201, 205)).values is matrices.columns(k, 100, np.arange(199, 203)).values
 
 
 # -- moving forces by the Gauss-Legendre collocation (integrator = "gauss-legendre") ---------
