@@ -45,9 +45,23 @@ def sweep_command(case, out):
             "--spots", "0"]
 
 
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    """The sweep run whole, once for both signals (they share an xdist group): the truth a
+    resumed sweep must equal."""
+    folder = tmp_path_factory.mktemp("uninterrupted")
+    case = folder / "signal_sweep.toml"
+    case.write_text(SWEEP)
+    subprocess.run(sweep_command(case, folder / "whole"), check=True, capture_output=True,
+                   cwd=Path(__file__).resolve().parents[1])
+    return (folder / "whole" / "signal_sweep" / "sweep.csv").read_text()
+
+
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the workers")
+@pytest.mark.xdist_group("signal-sweep")
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
-def test_a_signal_stops_the_workers_keeps_the_finished_points_and_the_resume_is_exact(signum, tmp_path):
+def test_a_signal_stops_the_workers_keeps_the_finished_points_and_the_resume_is_exact(signum, tmp_path,
+                                                                                       uninterrupted):
     case = tmp_path / "signal_sweep.toml"
     case.write_text(SWEEP)
     out = tmp_path / "out"
@@ -71,8 +85,4 @@ def test_a_signal_stops_the_workers_keeps_the_finished_points_and_the_resume_is_
     finished = [json.loads(line) for line in log.read_text().splitlines()]  # every line complete
     assert 2 <= len(finished) < SPEEDS
     subprocess.run(sweep_command(case, out), check=True, capture_output=True, cwd=Path(__file__).resolve().parents[1])
-    whole = tmp_path / "whole"
-    subprocess.run(sweep_command(case, whole), check=True, capture_output=True,
-                   cwd=Path(__file__).resolve().parents[1])
-    resumed = (out / "signal_sweep" / "sweep.csv").read_text()
-    assert resumed == (whole / "signal_sweep" / "sweep.csv").read_text()
+    assert (out / "signal_sweep" / "sweep.csv").read_text() == uninterrupted
