@@ -18,13 +18,22 @@ the sweeps' 20 m, :data:`cases.load.DEFAULT_SWEEP_EXCLUDE`), and the ends' own p
 """
 from __future__ import annotations
 
+import csv
+import io
+
 import numpy as np
 
 from cases.load import DEFAULT_SWEEP_EXCLUDE
 from cases.vehicle import lost_intervals
 
 from . import figures
+from .io import write_atomic
 from .metrics import verdict
+
+# The columns of a run's traces file: the method, the axle (m behind the leading one), then the
+# trace's own series (cases.vehicle.Trace: s, m from the first change, N, m, m, m/s^2).
+TRACE_COLUMNS = ("method", "axle", "t", "x", *("contact_force", "wheel_displacement", "body_displacement",
+                                              "body_acceleration"))
 
 
 def away_from_ends(trace, ends, exclude: float) -> np.ndarray:
@@ -121,6 +130,7 @@ def study(case, results: dict, tolerance: float | None, folder, figs: list) -> d
                 entry["pairs"][f"{a} vs {b}"] = {"worst_force_rel": worst, "tolerance": tolerance,
                                                  "verdict": verdict(worst, tolerance)}
         out["runs"].append(entry)
+        write_atomic(folder / f"contact_force_v{v:g}.csv", traces_csv(traces))
         name = f"contact_force_v{v:g}.png"
         figures.contact_forces(folder / name, v, traces, weight, case.from_left(np.array(case.interfaces)),
                                [piece.extent for piece in case.irregularities], ends, DEFAULT_SWEEP_EXCLUDE)
@@ -129,6 +139,19 @@ def study(case, results: dict, tolerance: float | None, folder, figs: list) -> d
                            "the scale is set more than 20 m from the ends (hatched), where the pinned supports "
                            "force the wheel back to w = 0."))
     return out
+
+
+def traces_csv(traces: dict) -> str:
+    """Every method's every axle's trace as CSV rows (TRACE_COLUMNS), each number as Python
+    writes it (its shortest round-trip form: reading it back gives the same float)."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(TRACE_COLUMNS)
+    for name, trace in traces.items():
+        for axle in trace.every_axle():
+            series = [axle.t, axle.x, *(getattr(axle, field) for field in TRACE_COLUMNS[4:])]
+            writer.writerows([name, repr(axle.offset), *map(repr, row)] for row in zip(*(s.tolist() for s in series)))
+    return buf.getvalue()
 
 
 def verdicts(vehicle_study: dict | None) -> list[str]:
@@ -146,7 +169,8 @@ def section(vehicle_study: dict | None) -> list[str]:
          f"Weight W = {W / 1e3:.2f} kN. Extremes more than {vehicle_study['exclude']:g} m from the ends; "
          "the ends' own peak beside them (the pinned supports force the wheel back to w = 0). For a bilateral "
          "contact, 'contact lost' lists where it pulls, where a real wheel would leave the rail. A train of "
-         "vehicles: the extremes over its axles, the axle named by its offset behind the leading one (m).", "",
+         "vehicles: the extremes over its axles, the axle named by its offset behind the leading one (m). "
+         "Every method's traces are in contact_force_v<v>.csv beside each figure.", "",
          "| v (m/s) | method | peak F (kN) | at (m) | min F (kN) | at (m) | peak / W | body accel (m/s^2) | "
          "ends' peak (kN) | contact lost (ms) |", "|---|---|---|---|---|---|---|---|---|---|"]
     for run in vehicle_study["runs"]:

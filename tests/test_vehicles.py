@@ -896,18 +896,37 @@ def test_on_case_study_2_global_modes_and_fem_carry_the_vehicle_alike(v):
 REPORT_DIP = {"kind": "cosine_dip", "position": 2.0, "length": 4.0, "depth": 0.002}
 
 
+def written_traces(path) -> dict:
+    """The report's traces file (compare.vehicles.TRACE_COLUMNS) read back: {method: Trace} of
+    the leading axle, its series as floats."""
+    import csv
+    from types import SimpleNamespace
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    out = {}
+    for name in dict.fromkeys(r["method"] for r in rows):
+        mine = [r for r in rows if r["method"] == name and float(r["axle"]) == 0.0]
+        out[name] = SimpleNamespace(**{c: np.array([float(r[c]) for r in mine]) for c in ("t", "x", "contact_force")})
+    return out
+
+
 def test_the_report_of_a_vehicle_case_tabulates_the_contact_force_and_judges_the_methods_by_it(tmp_path):
     """``beamjump report`` on a vehicle case: its table holds each method's extremes of the
-    contact force more than 20 m from the ends (recomputed here from the runs), the pair's
-    difference is the methods' own (recomputed here), within the case's 1 % of the range, and the
-    figure and the section are written."""
+    contact force more than 20 m from the ends (recomputed here from the traces it writes, whose
+    global modes' trace is a fresh run's to the bit), the pair's difference is the methods' own
+    (recomputed here), within the case's 1 % of the range, and the figure and the section are
+    written."""
     from compare import report
     run = Run(100.0, (-5.0, 5.0))
     case = vehicle_case(irregularities=[REPORT_DIP], runs=[{"v": run.v, "positions": list(run.positions)}],
                         tolerances={"contact_force": 0.01}, numerics={"fem": {"estimate": False}})
     metrics = report.case_report(case, tmp_path)
     entry = metrics["vehicle"]["runs"][0]
-    traces = {m: methods.run(case, m, run, FAST[m]).vehicle for m in VEHICLE_METHODS}
+    traces = written_traces(tmp_path / "contact_force_v100.csv")
+    assert list(traces) == list(VEHICLE_METHODS)
+    fresh = methods.run(case, "global-modes", run).vehicle
+    for field in ("t", "x", "contact_force"):
+        assert np.array_equal(getattr(traces["global-modes"], field), getattr(fresh, field))
     for name, trace in traces.items():
         keep = np.abs(trace.x) < 30.0 - 20.0
         assert entry["methods"][name]["peak_force"] == pytest.approx(trace.contact_force[keep].max(), rel=1e-12)
