@@ -1,4 +1,6 @@
 """Entry from the steady state: the track already moving when the load reaches the model."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -94,8 +96,7 @@ def test_steady_entry_on_case_study_1_reproduces_the_infinite_beam(factor):
     2 % of the infinite beam for |x| <= 100 m (from rest: 7 % and 25 % at 0.5 and 0.9 v_cr)."""
     base = cases.load("case_study_1")
     v = factor * base.critical_velocities()[0]
-    case = cases.Case(**{**base.__dict__, "load": cases.Load(P=base.load.P, v=v, start=-200.0, entry="steady"),
-                         "runs": ()})
+    case = replace(base, load=cases.Load(P=base.load.P, v=v, start=-200.0, entry="steady"), runs=())
     run = cases.Run(v, (-1.0, 7.0, 60.0))
     inf = methods.run(case, "infinite", run, {"points": 2001})
     near = np.abs(inf.x) <= 100
