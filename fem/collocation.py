@@ -225,8 +225,9 @@ class StageMatrices:
 
     def _window_factor(self, k: int, lo: int, hi: int):
         """The factored window of S_k, factored once per distinct window: inside a segment of
-        equal elements every window is the same matrix (the same bytes), so the march factors
-        a few windows (near the ends and the changes), not one per element it crosses."""
+        equal elements every window is the same matrix (the same column ids, so the same bytes
+        once its band is cut at the window's ends), so the march factors a few windows (near
+        the ends and the changes), not one per element it crosses."""
         key = (k, self._column_ids[k][lo:hi].tobytes())
         factors = self._window_factors
         if key in factors:
