@@ -54,6 +54,14 @@ def damped_pair(a, omega2, tau):
     return np.where(under, C_u, C_o), np.where(under, S_u, S_o)
 
 
+def transitions(a, omega2, tau):
+    """The free damped oscillator's transition over tau, (qq, qv, vq, vv): (q, q') ->
+    (qq q + qv q', vq q + vv q'), from C and S of :func:`damped_pair` (a, omega2 and tau
+    broadcast)."""
+    C, S = damped_pair(a, omega2, tau)
+    return C + a * S, S, -omega2 * S, C - a * S
+
+
 def _under_damped_pair(a, b, tau):
     """C and S of :func:`damped_pair` for b = sqrt(omega^2 - a^2) >= 0 (S = tau exp(-a tau)
     where b tau = 0)."""

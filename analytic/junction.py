@@ -58,10 +58,9 @@ class StepOperators:
 
     @classmethod
     def over(cls, a, omega2, tau) -> "StepOperators":
-        C, S = duhamel.damped_pair(a, omega2, tau)
         qc, vc = duhamel.ramp(1.0, 0.0, a, omega2, tau)
         qr, vr = duhamel.ramp(0.0, 1.0 / tau, a, omega2, tau)
-        return cls(C + a * S, S, -omega2 * S, C - a * S, qc, vc, qr, vr)
+        return cls(*duhamel.transitions(a, omega2, tau), qc, vc, qr, vr)
 
     def free(self, q, vel):
         return self.qq * q + self.qv * vel, self.vq * q + self.vv * vel

@@ -123,9 +123,7 @@ def uniform(modes, P: float, q0, dq0, t0: float, active: Pass | None, delta: flo
     qj, dqj = closed_form(modes, P, q0, dq0, t0, active, starts, velocity=True)  # (N, J)
     i_dt = dt * np.arange(B)
     a, w2 = modes.a[:, None], modes.omega2[:, None]
-    C, S = duhamel.damped_pair(a, w2, i_dt[None, :])
-    Fq, Fv = C + a * S, S  # (N, B): the free state's share at i dt, q row
-    Gq, Gv = -w2 * S, C - a * S  # and q' row
+    Fq, Fv, Gq, Gv = duhamel.transitions(a, w2, i_dt[None, :])  # (N, B): the free state's share at i dt, q and q' rows
     if active is not None:
         anchor = np.where(active.s.real > 0.0, (B - 1) * dt, 0.0)  # (N, m)
         K, Kv = duhamel.forced(active.s[:, :, None], (-active.s * anchor)[:, :, None], modes.a[:, None, None],
