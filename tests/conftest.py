@@ -24,13 +24,14 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 # Long convergence and agreement studies, run by the second test command (``-m slow``; the
 # README says what each command covers): each is a (module, test name[, parameter id prefix]),
-# with its measured duration on 2 busy cores. Together about 750 s of worker time (2026-12-24).
+# with its measured duration on 2 busy cores. Together about 550 s of worker time (2026-12-24;
+# three FE runs at the resolution their truths need: 2026-12-25).
 SLOW = {
     ("test_vehicles", "test_a_unilateral_wheel_flies_freely_where_it_loses_contact_and_else_is_the_bilateral_one",
-     "fem-"): 94,
+     "fem-"): 43,
     ("test_vehicles", "test_a_light_leading_wheels_landing_throws_the_one_behind_it_off_the_rail"): 66,
-    ("test_vehicles", "test_a_feather_wheel_under_a_soft_suspension_is_the_constant_force", "fem"): 57,
-    ("test_vehicles", "test_on_a_rigid_track_a_dip_excites_the_vehicle_as_a_base_motion", "spring-fem"): 34,
+    ("test_vehicles", "test_a_feather_wheel_under_a_soft_suspension_is_the_constant_force", "fem"): 13,
+    ("test_vehicles", "test_on_a_rigid_track_a_dip_excites_the_vehicle_as_a_base_motion", "spring-fem"): 10,
     ("test_vehicles", "test_on_a_rigid_track_a_dip_excites_the_vehicle_as_a_base_motion", "rigid-fem"): 28,
     ("test_trains", "test_global_modes_half_beams_and_fem_agree_on_a_drawn_train"): 63,
     ("test_trains", "test_the_report_judges_the_envelopes_and_fails_one_that_cannot_resolve"): 40,

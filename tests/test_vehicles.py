@@ -234,13 +234,20 @@ def test_methods_that_carry_no_vehicle_say_so(method):
 @pytest.mark.parametrize("method", VEHICLE_METHODS)
 def test_a_feather_wheel_under_a_soft_suspension_is_the_constant_force(method):
     """Body at 0.05 Hz, wheel 0.1 kg: the vehicle cannot push the rail, so F = W to 0.5 % and the
-    beam deflects as under the constant force W (global modes' constant-force run) to 1e-3."""
+    beam deflects as under the constant force W (global modes' constant-force run) to 1e-3.
+
+    The FE's mesh is 5 cm, not its default 7.2 mm, which keeps the element-passing frequency
+    above three times the 0.1 kg wheel's 4.6 kHz ringing on its contact spring: a wheel without
+    inertia cannot turn that excitation into force (measured: F within 9.46e-5 / 9.36e-5 of W
+    and the beam within 7.68e-4 / 7.64e-4 at 5 cm / 7.2 mm, 14 s against 69 s). The run warns
+    of the mesh."""
     m_body = 17000.0
     soft = {"kind": "oscillator", "m_wheel": 0.1, "m_body": m_body, "c_suspension": 0.0,
             "k_suspension": m_body * (2 * np.pi * 0.05) ** 2}
     case = vehicle_case(vehicle=soft)
     run = Run(100.0, (-20.0, -1.0, 8.0, 25.0))
-    r = methods.run(case, method, run, FAST[method] | {"dt": 2e-5})
+    mesh = {"element_size": 0.05} if method == "fem" else {}
+    r = methods.run(case, method, run, FAST[method] | mesh | {"dt": 2e-5})
     W = case.load.P
     away = np.abs(r.vehicle.x) < 28.0  # the pinned ends force the rail (and the wheel) back to w = 0
     assert np.abs(r.vehicle.contact_force[away] / W - 1.0).max() < 5e-3
@@ -391,9 +398,15 @@ def test_on_a_rigid_track_a_dip_excites_the_vehicle_as_a_base_motion(method, con
     dip = {"kind": "cosine_dip", "position": 0.0, "length": 3.0, "depth": 0.002} if spring else smooth_dip()
     v = 40.0
     case = vehicle_case(segments=((10.0, 1e14), (10.0, 1e14)), vehicle=vehicle, v=v, irregularities=[dip])
-    # every mode far above the vehicle's frequencies: few modes, a coarse mesh (the rail barely moves)
-    settings = {"global-modes": {"modes": 50}, "fem": {"element_size": 0.05, "alpha": 0.0 if spring else -0.1}}
-    r = methods.run(case, method, Run(v, (0.0,)), FAST[method] | settings[method] | {"dt": 1e-5})
+    # every mode far above the vehicle's frequencies: few modes, a coarse mesh (the rail barely
+    # moves). The FE's Gauss-Legendre march on the spring takes 4e-5 s: its force was off by
+    # 4.176e-3 of the range there and 4.175e-3 at 1e-5 s (the rail's residual compliance, not the
+    # step; 11 s against 33 s). Its default step, 6.3e-7 s from the 1e14 foundation's element
+    # modes, would take 800 000 steps. Newmark under the rigid wheel stays at 1e-5 s (7.4e-3 at
+    # 2e-5 s, against 5.2e-3).
+    settings = {"global-modes": {"modes": 50, "dt": 1e-5},
+                "fem": {"element_size": 0.05, "alpha": 0.0 if spring else -0.1, "dt": 4e-5 if spring else 1e-5}}
+    r = methods.run(case, method, Run(v, (0.0,)), FAST[method] | settings[method])
     profile = cases.vehicle.Profile(case.irregularities)
     m_w, m_b, k_s, c_s = (vehicle[key] for key in ("m_wheel", "m_body", "k_suspension", "c_suspension"))
     x0 = -10.0
@@ -442,13 +455,18 @@ def wheel_over_a_dip(depth, length, v, m_wheel, k_contact, contact):
 
 
 # a method and its settings: the global modes and the FE's Newmark at 2e-5 s, the FE's
-# Gauss-Legendre march at its default step. What the test asserts holds at any step: the same run
-# bit for bit where nothing pulls, and a free flight that both marches integrate exactly (the
-# wheel's own modes stepped exactly; Newmark's average acceleration is exact for a constant one).
-# 2e-5 s keeps 180 steps over the shortest dip at the highest speed (1e-5 s took 31 s and 122 s).
+# Gauss-Legendre march at its default step. What the test asserts holds at any step and on any
+# mesh: the same run bit for bit where nothing pulls, and a free flight that both marches
+# integrate exactly (the wheel's own modes stepped exactly; Newmark's average acceleration is
+# exact for a constant one), whatever the rail does meanwhile. 2e-5 s keeps 180 steps over the
+# shortest dip at the highest speed (1e-5 s took 31 s and 122 s). The FE's mesh is 5 cm, not the
+# contact ringing's default (down to 1.3 cm for 200 kg on 2e9 N/m at 20 m/s: 4 times the DOFs);
+# the runs warn of it.
 UNILATERAL_STEP = 2e-5
-UNILATERAL_RUNS = {"global-modes": ("global-modes", {"dt": UNILATERAL_STEP}), "fem": ("fem", FAST["fem"]),
-                   "fem-newmark": ("fem", FAST["fem"] | {"integrator": "newmark", "dt": UNILATERAL_STEP})}
+UNILATERAL_MESH = {"element_size": 0.05}
+UNILATERAL_RUNS = {"global-modes": ("global-modes", {"dt": UNILATERAL_STEP}),
+                   "fem": ("fem", FAST["fem"] | UNILATERAL_MESH),
+                   "fem-newmark": ("fem", FAST["fem"] | UNILATERAL_MESH | {"integrator": "newmark", "dt": UNILATERAL_STEP})}
 
 
 @pytest.mark.parametrize("runner", UNILATERAL_RUNS)
