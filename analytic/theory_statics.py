@@ -71,7 +71,7 @@ def green(case: Case, x_load, x) -> np.ndarray:
 
 def _loaded_segment(case, s, x_load, x, edges):
     """The field for loads inside segment s: (len(x_load), len(x))."""
-    beam, S = case.beam, len(case.foundation)
+    beam = case.beam
     B = x_load.size
     l = edges[s + 1] - edges[s]
     eps = 1e-9 * l
