@@ -306,17 +306,47 @@ def _axpy(a: float, x: np.ndarray, y: np.ndarray) -> None:
 
 
 def static_block(series: TrainSeries, k0: int, k1: int, points: int, rate: int = 0) -> np.ndarray:
-    """sum_j P_j G(x, s_j(t_k)) (or its ``rate``-th time derivative) for k0 <= k < k1: (k1 - k0, X)."""
+    """sum_j P_j G(x, s_j(t_k)) (or its ``rate``-th time derivative) for k0 <= k < k1: (k1 - k0, X),
+    each phase's axles as a comb (:func:`add_comb`): row k takes G row k0 + k + n_j - m_first."""
     out = np.zeros((k1 - k0, points))
     for rows, m_first, P, shifts in series.static:
-        G = rows[rate]
-        for Pj, n in zip(P, shifts):
-            # row k of the block takes G row (k0 + k + n - m_first)
-            lo = max(0, m_first - n - k0)
-            hi = min(k1 - k0, G.shape[0] + m_first - n - k0)
-            if hi > lo:
-                _axpy(Pj, G[k0 + lo + n - m_first:k0 + hi + n - m_first], out[lo:hi])
+        add_comb(out, rows[rate], [k0 + n - m_first for n in shifts], P)
     return out
+
+
+# The static correction's rows are made STATIC_STRETCH_STRIDES times the longest run's stride at a
+# time (:class:`StaticRows`), never fewer than TIME_BLOCK: a run's running sum (_add_run) gains
+# only over more than twice its stride, and HSLM-A's coach (18 to 27 m: 720 rows and more at the
+# 0.025 m of travel a sample of HSLM-A1 on case study 2) is longer than a TIME_BLOCK. At most STATIC_STRETCH_ENTRIES numbers
+# a stretch (64 MB: 2001 points take 4000 rows).
+STATIC_STRETCH_STRIDES = 4
+STATIC_STRETCH_ENTRIES = 8_000_000
+
+
+class StaticRows:
+    """:func:`static_block`'s rows of one ``rate`` for the envelope's time blocks, made a stretch
+    at a time up to ``samples`` (the blocks ask for overlapping, rising ranges), so that every
+    run of axles is summed along its stride over a stretch longer than a block."""
+
+    def __init__(self, series: TrainSeries, points: int, samples: int, rate: int = 0):
+        self.series, self.points, self.samples, self.rate = series, points, samples, rate
+        strides = [stride for _, _, P, shifts in series.static for _, stride, _, _ in comb_runs(shifts, P)[0]]
+        longest = STATIC_STRETCH_STRIDES * max(strides, default=0)
+        self.stretch = min(max(TIME_BLOCK, longest), self.largest_stretch(points))
+        self.first, self.rows = 0, np.zeros((0, points))
+
+    @staticmethod
+    def largest_stretch(points: int) -> int:
+        """The most rows a stretch of ``points`` holds (for the memory budget)."""
+        return max(TIME_BLOCK, STATIC_STRETCH_ENTRIES // max(1, points))
+
+    def block(self, k0: int, k1: int) -> np.ndarray:
+        """The rows k0 <= k < k1: (k1 - k0, X), a view of the stretch holding them."""
+        if k0 < self.first or k1 > self.first + self.rows.shape[0]:
+            self.first = k0
+            self.rows = static_block(self.series, k0, max(k1, min(self.samples, k0 + self.stretch)), self.points,
+                                     self.rate)
+        return self.rows[k0 - self.first:k1 - self.first]
 
 
 # The quartic through five samples around each point's best sample is evaluated on this many
@@ -490,10 +520,11 @@ def envelope(modes: modal.ModeSet, case: Case, v: float, x, t_first: float, t_la
     ``cache`` as for :func:`train_series`."""
     step, samples = sampling(case, v, t_first, t_last, per_period, frequency)
     size(samples * (rates + 1), modes.count, step, per_period)
-    if static:  # the rows of G (and of its rates) along the beam at every travel step, per point
-        budget.require_array((int(case.length / step) + 2, np.size(x), rates + 1), "points",
-                             f"the static correction's rows at {int(case.length / step) + 2} load positions "
-                             f"(every {step:.3g} m) for {np.size(x)} points")
+    if static:  # the rows of G (and of its rates) along the beam at every travel step, per point, and a stretch of them
+        positions, stretch = int(case.length / step) + 2, StaticRows.largest_stretch(np.size(x))
+        budget.require_array((positions + stretch, np.size(x), rates + 1), "points",
+                             f"the static correction's rows at {positions} load positions (every {step:.3g} m) "
+                             f"and a stretch of {stretch} samples for {np.size(x)} points")
     dt = step / v
     series = train_series(modes, case, v, x, t_first, dt, samples, static, cache, rates)
     phi = modes.shapes(x) if phi is None else phi
@@ -503,6 +534,7 @@ def envelope(modes: modal.ModeSet, case: Case, v: float, x, t_first: float, t_la
     # cover just them (a block made only of the quartic's extra samples past t_last has no
     # sample of its own, and has no extreme to give)
     owned = int(np.count_nonzero(t_first + dt * np.arange(samples) <= t_last * (1 + 1e-12)))
+    statics = [StaticRows(series, x.size, samples, rate) for rate in range(rates + 1)] if static else []
     for k0 in range(0, owned, TIME_BLOCK):
         k1 = min(owned, k0 + TIME_BLOCK)
         a, b = max(0, k0 - 2), min(samples, k1 + 2)  # two neighbours each side for the quartic
@@ -512,7 +544,7 @@ def envelope(modes: modal.ModeSet, case: Case, v: float, x, t_first: float, t_la
         for rate, (down, up, t_down, t_up) in enumerate(found):
             w = series.q[rate][a:b] @ phi
             if static:
-                w += static_block(series, a, b, x.size, rate)
+                w += statics[rate].block(a, b)
             for sign, best, when in ((1.0, down, t_down), (-1.0, up, t_up)):
                 value, row = refined_extremes(w, own, window, sign)
                 better = value > best

@@ -291,6 +291,29 @@ def test_a_comb_of_delayed_rows_is_the_sum_of_its_axles_whatever_its_runs(first,
     assert np.abs(out - want).max() <= 1e-13 * (1.0 + np.abs(values).max() * sum(map(abs, weights)))
 
 
+@pytest.mark.parametrize("stride", [256, 300])
+def test_the_static_rows_made_a_stretch_at_a_time_are_each_block_s_sum_of_its_axles(stride):
+    """The envelope's static correction (envelope.StaticRows) is made over stretches four strides
+    long, longer than a time block, and served to the blocks' overlapping ranges (two rows of
+    the quartic's each side): every block is the axle-by-axle sum of the delayed rows of G, two
+    phases with a run of eight bogies ``stride`` rows apart and stray axles. At 256 the second
+    block ends two rows past the first stretch."""
+    from analytic.envelope import TIME_BLOCK, StaticRows, TrainSeries
+    rng = np.random.default_rng(7)
+    samples, points = 3700, 5
+    run = [40 + stride * i for i in range(8)]
+    phases = [([rng.standard_normal((2600, points))], 15, np.array([1.5] * 8 + [0.7, 2.0]), run + [95, 1210]),
+              ([rng.standard_normal((2400, points))], -20, np.array([1.5] * 8 + [0.3]), [n + 150 for n in run] + [-30])]
+    static = StaticRows(TrainSeries(q=[], static=phases), points, samples)
+    assert static.stretch == 4 * stride > TIME_BLOCK
+    for k0 in range(0, samples, TIME_BLOCK):
+        a, b = max(0, k0 - 2), min(samples, k0 + TIME_BLOCK + 2)
+        want = sum(_comb_by_axles(b - a, rows[0], [a + n - m_first for n in shifts], P)
+                   for rows, m_first, P, shifts in phases)
+        assert np.abs(static.block(a, b) - want).max() <= 1e-13 * np.abs(want).max(), (a, b)
+    assert static.rows.shape[0] > TIME_BLOCK  # the blocks were served from stretches
+
+
 def test_hslm_a_bogies_are_two_runs_of_n_plus_1_at_the_coach_length():
     from analytic.envelope import comb_runs
     # EN 1991-2 Table E.1: A1 has N = 18 coaches of D = 18 m, A10 N = 11 of 27 m
