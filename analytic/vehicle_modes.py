@@ -360,6 +360,7 @@ class Marcher:
         self.diagonal = np.array([op.qq, op.vv])
         self.across = np.array([op.qv, op.vq])
         self.state = np.zeros((2, N + A * own.count))
+        self.buffers = (np.empty_like(self.state), np.empty_like(self.state))  # the next state, a product
         at_rest = own.coordinates(np.repeat(self.profile[0][:, None], len(vehicle.dofs), axis=1))  # on the profile
         self.state[0, N:] = at_rest.ravel()
         self.vehicle_states = np.zeros((steps + 1, 2, A * own.count))
@@ -400,9 +401,14 @@ class Marcher:
         unilateral = self.case.load.vehicle.unilateral
         times, order = self.times, self.order
         next_snapshot = float(times[order[self.next]]) - 1e-9 * dt if self.next < times.size else np.inf
+        # the step end's state is made in the buffer the step before last left (its start state,
+        # ``previous``, serves this step's snapshots), the products in ``part``: no fresh arrays
+        free, part = self.buffers
         for b, k in enumerate(range(lo, hi)):
             previous = state
-            free = diagonal * state + across * state[::-1]
+            np.multiply(diagonal, state, out=free)
+            np.multiply(across, state[::-1], out=part)
+            free += part
             free[:, :N] += weight[b]
             if single:
                 gap = start[b] * increment - float(rows[b] @ free[0]) - known[b]
@@ -410,7 +416,8 @@ class Marcher:
                 if unilateral and W + increment < 0.0:
                     increment = -W
                 held = theta * increment + share[b] * previous_increment
-                free += held * unit[b]
+                np.multiply(unit[b], held, out=part)
+                free += part
             else:
                 gap = start[b] @ increment - rows[b] @ free[0] - known[b]
                 previous_increment, increment = increment, solve[b] @ gap
@@ -418,7 +425,7 @@ class Marcher:
                     increment = lift_off(block.flexibility[b], gap, W, self.active[k + 1])  # the others feel them go
                 held = theta * increment + share[b] * previous_increment
                 free += (held @ unit[b]).reshape(2, -1)
-            state = free
+            state, free = free, previous
             self.vehicle_states[k + 1] = state[:, N:]
             self.dF[k + 1] = increment
             while (k + 1) * dt >= next_snapshot:  # a snapshot within this step
@@ -430,7 +437,7 @@ class Marcher:
                     (self.snapshot_force[j] > 0)
                 self.next += 1
                 next_snapshot = float(times[order[self.next]]) - 1e-9 * dt if self.next < times.size else np.inf
-        self.state, self.increment = state, increment
+        self.state, self.increment, self.buffers = state, increment, (free, part)
 
     def result(self) -> March:
         own, A, steps = self.own, self.axles.count, self.steps
