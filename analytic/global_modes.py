@@ -124,9 +124,10 @@ def frequencies(case: Case, modes: int) -> np.ndarray:
     return np.sqrt((excesses(case, modes) + kmin) / case.beam.mu)
 
 
-# float64 work arrays of size modes x segments that the Wittrick-Williams count and the shapes
-# hold at once (brackets, counts, the segments' coefficients): an estimate for the memory budget
-WORK_PER_MODE_SEGMENT = 24
+# float64 numbers per mode and segment that the search and the shapes hold at once, for the
+# memory budget: the banded path's stored rows, LAPACK's band and the count's blocks come to
+# about 120 (stop 41's measurement; the dense path it replaced held 16 S a segment)
+WORK_PER_MODE_SEGMENT = 120
 
 
 def size_modes(case: Case, modes: int) -> None:

@@ -68,7 +68,8 @@ OVERSIZED = [
     (lambda p: ["modes", "case_study_1", "--count", "1000000000"], "modes: 1000000000 global modes"),
     (lambda p: ["run", "design_bridge_approach", *GM, "--staircase", "1000000000", "--v", "80"], "staircase: "),
     (lambda p: ["design", "design_bridge_approach", "--speeds", "50,100,1e9", "--out", "d"], "speeds: "),
-    (lambda p: ["design", "design_bridge_approach", "--v", "1e6", "--out", "d"], "envelope: "),
+    # 1.3 million modes at 1e6 m/s: their work (global_modes.WORK_PER_MODE_SEGMENT) is sized first
+    (lambda p: ["design", "design_bridge_approach", "--v", "1e6", "--out", "d"], "modes: "),
     (lambda p: ["run", "train_case_study_2", *GM, "--envelope", "--envelope-window", "5,1e9"], "envelope: "),
     (lambda p: ["run", "train_case_study_2", *GM, "--envelope", "--period-samples", "1000000000"], "envelope: "),
     (lambda p: ["run", many_steps(p), *GM, "--v", "50", "--positions", "0"], "modes: "),
@@ -134,8 +135,8 @@ def test_a_long_train_with_few_axles_on_the_beam_stays_within_one_block_of_memor
 
 def test_a_train_s_delayed_times_are_sized_before_they_are_made(monkeypatch):
     """Snapshots x axles of delayed times: 20 positions of a 2000-axle train need about 1.8 MiB
-    of work arrays, over a 100 KiB budget (the snapshots at 41 points alone fit)."""
-    monkeypatch.setenv(budget.BUDGET_ENV, "100K")
+    of work arrays, over a 1 MiB budget (the snapshots at 41 points and the modes' work fit)."""
+    monkeypatch.setenv(budget.BUDGET_ENV, "1M")
     d = case_dict([(30.0, 20e6), (30.0, 40e6)])
     d["load"] = {"v": 100.0, "axles": [{"offset": 0.01 * i, "P": 1e3} for i in range(2000)]}
     with pytest.raises(CaseError, match=r"positions: 20 snapshots of 2000 axles' delayed times need about"):
