@@ -317,8 +317,8 @@ def static_block(series: TrainSeries, k0: int, k1: int, points: int, rate: int =
 # The static correction's rows are made STATIC_STRETCH_STRIDES times the longest run's stride at a
 # time (:class:`StaticRows`), never fewer than TIME_BLOCK: a run's running sum (_add_run) gains
 # only over more than twice its stride, and HSLM-A's coach (18 to 27 m: 720 rows and more at the
-# 0.025 m of travel a sample of HSLM-A1 on case study 2) is longer than a TIME_BLOCK. At most STATIC_STRETCH_ENTRIES numbers
-# a stretch (64 MB: 2001 points take 4000 rows).
+# 0.025 m of travel a sample of HSLM-A1 on case study 2) is longer than a TIME_BLOCK. A stretch
+# holds at most STATIC_STRETCH_ENTRIES numbers (64 MB: 2001 points take 4000 rows).
 STATIC_STRETCH_STRIDES = 4
 STATIC_STRETCH_ENTRIES = 8_000_000
 
@@ -520,7 +520,7 @@ def envelope(modes: modal.ModeSet, case: Case, v: float, x, t_first: float, t_la
     ``cache`` as for :func:`train_series`."""
     step, samples = sampling(case, v, t_first, t_last, per_period, frequency)
     size(samples * (rates + 1), modes.count, step, per_period)
-    if static:  # the rows of G (and of its rates) along the beam at every travel step, per point, and a stretch of them
+    if static:  # the rows of G (and of its rates) at every travel step along the beam, and a stretch of them
         positions, stretch = int(case.length / step) + 2, StaticRows.largest_stretch(np.size(x))
         budget.require_array((positions + stretch, np.size(x), rates + 1), "points",
                              f"the static correction's rows at {positions} load positions (every {step:.3g} m) "

@@ -466,7 +466,8 @@ UNILATERAL_STEP = 2e-5
 UNILATERAL_MESH = {"element_size": 0.05}
 UNILATERAL_RUNS = {"global-modes": ("global-modes", {"dt": UNILATERAL_STEP}),
                    "fem": ("fem", FAST["fem"] | UNILATERAL_MESH),
-                   "fem-newmark": ("fem", FAST["fem"] | UNILATERAL_MESH | {"integrator": "newmark", "dt": UNILATERAL_STEP})}
+                   "fem-newmark": ("fem", FAST["fem"] | UNILATERAL_MESH | {"integrator": "newmark",
+                                                                            "dt": UNILATERAL_STEP})}
 
 
 @pytest.mark.parametrize("runner", UNILATERAL_RUNS)
