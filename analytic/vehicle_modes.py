@@ -52,16 +52,16 @@ import multiprocessing
 import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
-from types import SimpleNamespace
 
 import numpy as np
 import scipy.linalg
+from scipy.linalg.blas import ddot, zaxpy
 
 from cases import Case, budget, default_step_bound, ladder
 from cases.load import DEFAULT_SWEEP_EXCLUDE
 from cases.vehicle import Profile, Trace, axle_windows, contact_frequency, passage_time
 
-from . import duhamel, modal, statics
+from . import diagonal, duhamel, modal, statics
 from .junction import StepOperators
 from .uniform_grid import Scratch, grid_sum
 
@@ -329,11 +329,13 @@ class Marcher:
     steps, block by block (:meth:`advance`), and the modal coordinates at ``times``. The force
     held over a step is theta dF_(k+1) + (1 - theta) dF_k (default :func:`held_share`).
 
-    The state is (2, N + A m): row 0 the coordinates q, row 1 their rates, the beam's modes
-    first. Over a step it goes to A state + weight + held units (:class:`Block`; the weight on
-    the beam's modes alone), A the free transition (diagonal in the mode, 2 x 2 in (q, q'):
-    state * diagonal + state[::-1] * across); so a step costs a few products over the modes. One axle's arrays are one rank
-    lower (floats for its increment), which keeps its step to scalar arithmetic."""
+    The beam's modes march in their complex diagonal form (:class:`analytic.diagonal.DiagonalForm`:
+    y, one slot per mode, two for an over-damped one), so their free transition over a step is
+    one multiplication, y *= exp(rate dt), and a step adds the weights' response and the held
+    increments' (:class:`Block`, in the same form). The axles' own modes (:class:`VehicleModes`,
+    whose rigid translation has no diagonal form) march beside them as (2, A m) real
+    coordinates and rates. One axle's own modes are Python floats, and its step is scalar
+    arithmetic around three vector operations and a dot product."""
 
     def __init__(self, modes: modal.ModeSet, case: Case, v: float, steps: int, times, theta: float | None = None):
         self.theta = held_share(case.load.vehicle) if theta is None else theta
@@ -348,26 +350,24 @@ class Marcher:
         self.x_mid = case.load_start + case.load.direction * v * (self.grid[1:] - 0.5 * dt)  # the leading axle's
         self.active = axles.on_beam(self.grid)  # (steps + 1, A), at the step ends
         self.profile = Profile(case.irregularities)(case.from_left(axles.positions(case, v, self.grid)))
-        # one set of modes: the beam's N, then every axle's own (VehicleModes), each stepped exactly
-        self.beam_op, own_op = StepOperators.over(modes.a, modes.omega2, dt), own.operators(dt)
-        self.op = op = SimpleNamespace(**{name: np.concatenate([getattr(self.beam_op, name), np.tile(own_op[name], A)])
-                                          for name in own_op})
+        self.beam_op = StepOperators.over(modes.a, modes.omega2, dt)
+        self.own_op = own.operators(dt)
+        self.form = diagonal.DiagonalForm.of(modes.a, modes.omega2)
+        self.propagator = self.form.propagator(dt)
         self.times = np.asarray(times, float)
         self.order = np.argsort(self.times, kind="stable")
         self.snapshot_q = np.zeros((N, self.times.size))
         self.snapshot_force = np.where(axles.on_beam(self.times), self.W, 0.0)
         self.next = int(np.sum(self.times <= 0.0))  # the next snapshot, in time order
-        self.diagonal = np.array([op.qq, op.vv])
-        self.across = np.array([op.qv, op.vq])
-        self.state = np.zeros((2, N + A * own.count))
-        self.buffers = (np.empty_like(self.state), np.empty_like(self.state))  # the next state, a product
+        self.z = np.zeros(self.form.slots, complex)  # the beam at rest
         at_rest = own.coordinates(np.repeat(self.profile[0][:, None], len(vehicle.dofs), axis=1))  # on the profile
-        self.state[0, N:] = at_rest.ravel()
+        self.own_state = np.zeros((2, A * own.count))
+        self.own_state[0] = at_rest.ravel()
         self.vehicle_states = np.zeros((steps + 1, 2, A * own.count))
-        self.vehicle_states[0] = self.state[:, N:]
+        self.vehicle_states[0] = self.own_state
         self.dF = np.zeros((steps + 1, A))
         self.increment = 0.0 if A == 1 else np.zeros(A)  # dF at the step ends, the latest
-        self.space = Workspace.of(modes, own, op, axles)
+        self.space = Workspace.of(self.form, self.beam_op, own, self.own_op, axles)
         self.geometry_spaces = [None, None]  # made by the first blocks that need them (geometry)
 
     def blocks(self):
@@ -386,58 +386,103 @@ class Marcher:
 
     def advance(self, geometry: "Geometry", lo: int, hi: int) -> None:
         """Take the steps lo .. hi - 1 over their ``geometry``."""
-        modes, axles, W, theta, dt, grid = self.modes, self.axles, self.W, self.theta, self.dt, self.grid
-        N, A = modes.count, axles.count
-        block = Block.over(geometry, modes, self.own, self.case, axles, self.op, theta, self.space)
-        rows, weight, unit, known = block.rows, block.weight, block.unit, block.known
-        start, share, solve = block.start, block.share, block.solve
-        single = A == 1
-        if single:  # the step's scalars as Python floats
-            rows, unit = rows[:, 0], unit[:, 0]
-            known, share, start, solve = (x.ravel().tolist() for x in (known, share, start, solve))
+        block = Block.over(geometry, self.modes, self.own, self.case, self.axles, self.beam_op, self.theta,
+                           self.space)
+        if self.axles.count == 1:
+            self._advance_one(block, lo, hi)
         else:
-            unit = unit.reshape(hi - lo, A, -1)
-        diagonal, across, state, increment = self.diagonal, self.across, self.state, self.increment
+            self._advance_train(block, lo, hi)
+
+    def _next_snapshot(self) -> float:
+        """The next snapshot's time, a hair early (a snapshot at a step's end is taken in it)."""
+        return float(self.times[self.order[self.next]]) - 1e-9 * self.dt if self.next < self.times.size else np.inf
+
+    def _snapshot(self, block, b, k, previous_z, previous_increment, increment, held) -> None:
+        """The modal coordinates and forces at the snapshot within step k (block row b), from
+        the beam's slots at the step's start."""
+        j = self.order[self.next]
+        tau = min(max(self.times[j] - self.grid[k], 1e-300), self.dt)
+        q, dq = self.form.physical(previous_z)
+        self.snapshot_q[:, j] = within_step(self.modes, self.axles, self.W, (q, dq), np.atleast_1d(held) @
+                                            block.phi_mid[:, b], self.grid[k], tau)
+        self.snapshot_force[j] += (previous_increment + (tau / self.dt) * (increment - previous_increment)) * \
+            (self.snapshot_force[j] > 0)
+        self.next += 1
+
+    def _advance_one(self, block, lo: int, hi: int) -> None:
+        """One axle's steps: its increment and own modes as Python floats."""
+        theta, W, dt, z, propagator = self.theta, self.W, self.dt, self.z, self.propagator
         unilateral = self.case.load.vehicle.unilateral
-        times, order = self.times, self.order
-        next_snapshot = float(times[order[self.next]]) - 1e-9 * dt if self.next < times.size else np.inf
-        # the step end's state is made in the buffer the step before last left (its start state,
-        # ``previous``, serves this step's snapshots), the products in ``part``: no fresh arrays
-        free, part = self.buffers
+        rows, unit, weight = block.rows[:, 0], block.unit[:, 0], block.weight
+        known, share, start, solve = (x.ravel().tolist() for x in (block.known, block.share, block.start,
+                                                                    block.solve))
+        op, wheel = self.own_op, self.own.wheel.tolist()
+        qq, qv, vq, vv = (op[name].tolist() for name in ("qq", "qv", "vq", "vv"))
+        up_q, up_v = (-self.own.wheel * op["qc"]).tolist(), (-self.own.wheel * op["vc"]).tolist()  # dF lifts the wheel
+        own_q, own_v = self.own_state[0].tolist(), self.own_state[1].tolist()
+        mine = range(len(own_q))
+        increment, history = self.increment, []
+        real_parts, slots = z.view(float), z.size  # Re z: every other float
+        next_snapshot = self._next_snapshot()
         for b, k in enumerate(range(lo, hi)):
-            previous = state
-            np.multiply(diagonal, state, out=free)
-            np.multiply(across, state[::-1], out=part)
-            free += part
-            free[:, :N] += weight[b]
-            if single:
-                gap = start[b] * increment - float(rows[b] @ free[0]) - known[b]
-                previous_increment, increment = increment, solve[b] * gap
-                if unilateral and W + increment < 0.0:
-                    increment = -W
-                held = theta * increment + share[b] * previous_increment
-                np.multiply(unit[b], held, out=part)
-                free += part
-            else:
-                gap = start[b] @ increment - rows[b] @ free[0] - known[b]
-                previous_increment, increment = increment, solve[b] @ gap
-                if unilateral and (W + increment < 0.0).any():
-                    increment = lift_off(block.flexibility[b], gap, W, self.active[k + 1])  # the others feel them go
-                held = theta * increment + share[b] * previous_increment
-                free += (held @ unit[b]).reshape(2, -1)
-            state, free = free, previous
-            self.vehicle_states[k + 1] = state[:, N:]
+            previous_z = z.copy() if (k + 1) * dt >= next_snapshot else None
+            z *= propagator
+            z += weight[b]
+            at_wheel = 0.0
+            for i in mine:
+                q, v = own_q[i], own_v[i]
+                own_q[i], own_v[i] = qq[i] * q + qv[i] * v, vq[i] * q + vv[i] * v
+                at_wheel += wheel[i] * own_q[i]
+            gap = start[b] * increment - (ddot(rows[b], real_parts, slots, 0, 1, 0, 2) - at_wheel) - known[b]
+            previous_increment, increment = increment, solve[b] * gap
+            if unilateral and W + increment < 0.0:
+                increment = -W
+            held = theta * increment + share[b] * previous_increment
+            zaxpy(unit[b], z, a=held)
+            for i in mine:
+                own_q[i] += held * up_q[i]
+                own_v[i] += held * up_v[i]
+            history.append(own_q + own_v)
             self.dF[k + 1] = increment
             while (k + 1) * dt >= next_snapshot:  # a snapshot within this step
-                j = order[self.next]
-                tau = min(max(times[j] - grid[k], 1e-300), dt)
-                self.snapshot_q[:, j] = within_step(modes, axles, W, previous[:, :N], np.atleast_1d(held) @
-                                                    block.phi_mid[:, b], grid[k], tau)
-                self.snapshot_force[j] += (previous_increment + (tau / dt) * (increment - previous_increment)) * \
-                    (self.snapshot_force[j] > 0)
-                self.next += 1
-                next_snapshot = float(times[order[self.next]]) - 1e-9 * dt if self.next < times.size else np.inf
-        self.state, self.increment, self.buffers = state, increment, (free, part)
+                self._snapshot(block, b, k, previous_z, previous_increment, increment, held)
+                next_snapshot = self._next_snapshot()
+        self.vehicle_states[lo + 1:hi + 1] = np.reshape(history, (hi - lo, 2, -1))
+        self.own_state[0], self.own_state[1] = own_q, own_v
+        self.increment = increment
+
+    def _advance_train(self, block, lo: int, hi: int) -> None:
+        """A train's steps: the A increments as one vector, its A x A conditions solved per step."""
+        theta, W, dt, z, propagator = self.theta, self.W, self.dt, self.z, self.propagator
+        unilateral = self.case.load.vehicle.unilateral
+        rows, unit, weight, known, start, share, solve = (block.rows, block.unit, block.weight, block.known,
+                                                          block.start, block.share, block.solve)
+        A, m = self.axles.count, self.own.count
+        op = self.own_op
+        diagonal_own = np.tile(np.array([op["qq"], op["vv"]]), A)  # (2, A m)
+        across_own = np.tile(np.array([op["qv"], op["vq"]]), A)
+        up = np.tile(-self.own.wheel * np.array([op["qc"], op["vc"]]), A).reshape(2, A, m)
+        wheel = self.own.wheel
+        own, increment = self.own_state, self.increment
+        next_snapshot = self._next_snapshot()
+        for b, k in enumerate(range(lo, hi)):
+            previous_z = z.copy() if (k + 1) * dt >= next_snapshot else None
+            z *= propagator
+            z += weight[b]
+            own = diagonal_own * own + across_own * own[::-1]
+            gap = start[b] @ increment - (rows[b] @ z.real - own[0].reshape(A, m) @ wheel) - known[b]
+            previous_increment, increment = increment, solve[b] @ gap
+            if unilateral and (W + increment < 0.0).any():
+                increment = lift_off(block.flexibility[b], gap, W, self.active[k + 1])  # the others feel them go
+            held = theta * increment + share[b] * previous_increment
+            z += held @ unit[b]
+            own = own + (held[:, None] * up).reshape(2, -1)
+            self.vehicle_states[k + 1] = own
+            self.dF[k + 1] = increment
+            while (k + 1) * dt >= next_snapshot:  # a snapshot within this step
+                self._snapshot(block, b, k, previous_z, previous_increment, increment, held)
+                next_snapshot = self._next_snapshot()
+        self.own_state, self.increment = own, increment
 
     def result(self) -> March:
         own, A, steps = self.own, self.axles.count, self.steps
@@ -590,20 +635,21 @@ class GeometrySpace:
 
 @dataclass(frozen=True)
 class Block:
-    """What the steps lo .. hi - 1 need, all known before they are taken, for A axles, on the
-    state of the beam's N modes and the axles' own m each (:func:`march`): the shapes at the
-    contacts' mid positions (phi_mid: (A, block, N)); the contact rows (block, A, N + A m),
-    whose product with the modal coordinates is w_c - z_w at each contact's end position; the
-    weights' step on the beam's modes (block, 2, N: the geometry's, transposed) and the response of every mode to a unit increment held
-    at each contact (unit: (block, A, 2, N + A m)): down on the beam at the mid position, up
-    on the wheel); and per step: the weights' static remainder through the residual
-    flexibility plus the profile (known: (block, A)); the start increments' share of the held
-    force (share: (block, A), 0 off the beam) and their effect on the gaps (start: (block, A,
-    A)); the contacts' flexibility to the increments (flexibility: the contact rows through
-    the unit responses to the held share theta, the left-out modes' residual R(x_a, x_c)
-    taking the increment, plus 1 / k_c of a contact spring) and its inverse on the axles on
-    the beam (solve: the increments are solve @ gap, gap = start @ dF_k - rows @ q^free -
-    known)."""
+    """What the steps lo .. hi - 1 need, all known before they are taken, for A axles
+    (:class:`Marcher`): the shapes at the contacts' mid positions (phi_mid: (A, block, N)); in
+    the beam's diagonal form (:class:`analytic.diagonal.DiagonalForm`, S slots y), the contact
+    rows (rows: (block, A, S), real: rows @ Re y is the beam's deflection at each contact's end
+    position), the weights' step (weight: (block, S)) and the response of every slot to a unit
+    increment held at each contact (unit: (block, A, S), down on the beam at the mid position);
+    and per step: the weights' static remainder through the residual flexibility plus the
+    profile (known: (block, A)); the start increments' share of the held force (share: (block,
+    A), 0 off the beam) and their effect on the gaps (start: (block, A, A)); the contacts'
+    flexibility to the increments (flexibility: each contact's deflection less its wheel's
+    under the unit responses to the held share theta, the left-out modes' residual R(x_a, x_c)
+    taking the increment, plus 1 / k_c of a contact spring) and its inverse on the axles on the
+    beam (solve: the increments are solve @ gap, gap = start @ dF_k - (w_c - z_w)^free -
+    known). The wheels' own rows and unit responses are the same at every step (the
+    marcher's)."""
 
     phi_mid: np.ndarray
     rows: np.ndarray
@@ -617,21 +663,18 @@ class Block:
 
     @classmethod
     def over(cls, geometry: Geometry, modes, own, case, axles, op, theta, space: "Workspace") -> "Block":
-        """The block of the steps ``geometry`` covers; ``op`` the step's operators over every mode
-        (beam and vehicles'). Its large arrays are views of ``space``, valid until the next
-        block."""
+        """The block of the steps ``geometry`` covers; ``op`` the beam's step operators. Its
+        large arrays are views of ``space``, valid until the next block."""
         vehicle = case.load.vehicle
-        active, W, A, N = geometry.active, vehicle.weight, axles.count, modes.count
+        active, W, A = geometry.active, vehicle.weight, axles.count
         B = active.shape[0]
+        form = space.form
         # an axle off the beam holds no force
         phi_mid = geometry.phi_mid if active.all() else geometry.phi_mid * active.T[:, :, None]
-        rows, unit = space.rows[:B], space.unit[:B]
-        rows[:, :, :N] = geometry.phi_end.transpose(1, 0, 2)
-        mid_by_step = phi_mid.transpose(1, 0, 2)
-        np.multiply(mid_by_step, op.qc[:N], out=unit[:, :, 0, :N])
-        np.multiply(mid_by_step, op.vc[:N], out=unit[:, :, 1, :N])
-        space.own_units(active)
-        through = np.einsum("bai,bci->bac", rows, unit[:, :, 0])  # (B, A, A): w_c - z_w per unit held
+        ends, mids = geometry.phi_end.transpose(1, 0, 2), phi_mid.transpose(1, 0, 2)  # (B, A, N)
+        held = np.multiply(mids, op.qc, out=space.held[:B])  # each mode's q under a unit held at each contact
+        through = np.einsum("bai,bci->bac", ends, held)  # (B, A, A): w_c - z_w per unit held
+        through[:, range(A), range(A)] += space.own_flexibility * active  # the wheel's own rise
         known = np.einsum("bac,bc->ba", geometry.residual, W * active) + geometry.profile
         eye = np.eye(A)
         flexibility = theta * through + geometry.residual
@@ -641,40 +684,34 @@ class Block:
         mask = active[:, :, None] & active[:, None, :]
         solve = np.linalg.inv(np.where(mask, flexibility, eye)) * mask
         share = (1.0 - theta) * active
-        weight = geometry.weight.transpose(1, 0, 2)  # (block, 2, N): a step's (q, q') of the beam's modes
+        rows = form.rows(ends)
+        unit = form.spread(mids, space.unit_slots, out=space.unit[:B])
+        weight = form.coordinates(geometry.weight[0], geometry.weight[1], out=space.weight[:B])
         return cls(phi_mid, rows, weight, unit, known, share, -through * share[:, None, :], flexibility, solve)
 
 
 @dataclass(frozen=True)
 class Workspace:
     """The blocks' large arrays, made once per march (a block's fresh arrays cost more in page
-    faults than in arithmetic): rows (STEP_BLOCK, A, N + A m) and unit (STEP_BLOCK, A, 2, N + A m),
-    the axles' own slots filled here: their rows -psi_wheel for good, their unit responses by
-    :meth:`own_units`."""
+    faults than in arithmetic): in the beam's diagonal form ``form`` the unit responses
+    (STEP_BLOCK, A, S) and the weights' step (STEP_BLOCK, S), and the real unit responses
+    (STEP_BLOCK, A, N); and what every block shares: each slot's response to a unit held force
+    (unit_slots: (S,)) and a wheel's rise under its own unit increment (own_flexibility:
+    psi_wheel^2 qc summed over the vehicle's own modes)."""
 
-    rows: np.ndarray
+    form: diagonal.DiagonalForm
     unit: np.ndarray
-    own_response: np.ndarray  # (A, 2, m): each axle's own modes under its unit increment
-    beam_modes: int
+    weight: np.ndarray
+    held: np.ndarray
+    unit_slots: np.ndarray
+    own_flexibility: float
 
     @classmethod
-    def of(cls, modes, own, op, axles) -> "Workspace":
-        A, N, m = axles.count, modes.count, own.count
-        total = N + A * m
-        rows, unit = np.zeros((STEP_BLOCK, A, total)), np.zeros((STEP_BLOCK, A, 2, total))
-        response = np.zeros((A, 2, m))
-        for a in range(A):
-            mine = slice(N + a * m, N + (a + 1) * m)
-            rows[:, a, mine] = -own.wheel
-            response[a] = -own.wheel * np.array([op.qc[mine], op.vc[mine]])  # dF pushes the wheel up
-        return cls(rows, unit, response, N)
-
-    def own_units(self, active) -> None:
-        """The axles' own unit responses over the block's steps, 0 off the beam: active (B, A)."""
-        A, m = self.own_response.shape[0], self.own_response.shape[2]
-        for a in range(A):
-            mine = slice(self.beam_modes + a * m, self.beam_modes + (a + 1) * m)
-            self.unit[:active.shape[0], a, :, mine] = self.own_response[a] * active[:, a, None, None]
+    def of(cls, form, beam_op, own, own_op, axles) -> "Workspace":
+        A, S = axles.count, form.slots
+        return cls(form, np.empty((STEP_BLOCK, A, S), complex), np.empty((STEP_BLOCK, S), complex),
+                   np.empty((STEP_BLOCK, A, form.modes)), form.coordinates(beam_op.qc, beam_op.vc),
+                   float(np.sum(own.wheel ** 2 * own_op["qc"])))
 
 
 def within_step(modes, axles, W, previous, held_shape, t_start, tau):

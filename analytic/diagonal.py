@@ -1,0 +1,132 @@
+"""The damped modes in their complex diagonal form: one multiplication a step.
+
+A mode q'' + 2 a q' + omega^2 q = f has the characteristic roots p, m = -a +- sqrt(a^2 -
+omega^2) (:func:`analytic.duhamel.roots`). Because p + m = -2 a and p m = omega^2, the
+coordinate z = q' - m q obeys
+
+    z' = q'' - m q' = f - (2 a + m) q' - omega^2 q = f + p (q' - m q) = p z + f,
+
+so over a step of tau its free part is multiplied by exp(p tau), and a force's response from
+rest (q, q') enters as z = q' - m q: the exact transition of (q, q') (the four numbers of
+:func:`analytic.duhamel.transitions`) becomes one complex multiplication, and a step of every
+mode under a held force two vector operations (a scaling and an axpy) instead of five. The
+form is a change of coordinates, not an approximation: a march's numbers move by rounding.
+
+Each slot holds y = z / (p - m) (twice that for an under-damped mode), scaled so that the
+mode's coordinate is the real part of its slots' sum and its rate the real part of their
+rates times them, q = Re sum y and q' = Re sum p y: a point's deflection is then a real
+product with the real parts, sum_j phi_j Re y_j.
+
+- An under-damped mode (a < omega) has m = conj(p), so z's companion q' - p q is conj(z) and
+  one slot holds the mode: q = 2 Re(z / (p - m)) = Im z / b.
+- An over-damped mode (a heavy Rayleigh damping gives the high modes) has real, distinct
+  roots, and takes two slots: y_p = (q' - m q) / (p - m) (decaying at p) and y_m = -(q' - p
+  q) / (p - m) (at m), whose sum is q and whose sum weighted by the rates is q'.
+- A mode within CRITICAL_BAND of critical damping (p = m: a Jordan block, no diagonal form)
+  is stepped as an under-damped one at b^2 = CRITICAL_BAND omega^2. Its transition moves by
+  b^2 tau^2 exp(-a tau) / 2 at most, under 1e-10 of its size for any tau.
+
+>>> import numpy as np
+>>> from analytic import duhamel
+>>> a, omega2 = np.array([0.1, 30.0, 2.0]), np.array([4.0, 100.0, 4.0])  # under, over, critical
+>>> form = DiagonalForm.of(a, omega2)
+>>> form.slots
+4
+>>> q0, v0 = np.array([1.0, -2.0, 0.5]), np.array([0.3, 4.0, -1.0])
+>>> q, v = form.physical(form.propagator(0.7) * form.coordinates(q0, v0))
+>>> qq, qv, vq, vv = duhamel.transitions(a, omega2, 0.7)
+>>> bool(np.allclose(q, qq * q0 + qv * v0, rtol=1e-9) and np.allclose(v, vq * q0 + vv * v0, rtol=1e-9))
+True
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import duhamel
+
+# Relative distance |omega^2 - a^2| / omega^2 from critical damping within which a mode is
+# stepped as under-damped at b^2 = CRITICAL_BAND omega^2 (the module's docstring): its error,
+# under CRITICAL_BAND / 2 of the mode's size, is far below any march's.
+CRITICAL_BAND = 1e-10
+
+
+@dataclass(frozen=True)
+class DiagonalForm:
+    """The slots y of N damped modes: ``mode`` (S,) the mode each slot belongs to (the first N
+    slots are modes 0 .. N - 1 in order; an over-damped mode's second slot follows them), its
+    root ``rate`` (y' = rate y + scale f), and the map from the mode's coordinate and rate,
+    y = scale (q' - shift q), whose inverse is q = Re sum y, q' = Re sum rate y over the mode's
+    slots."""
+
+    modes: int
+    mode: np.ndarray
+    rate: np.ndarray
+    shift: np.ndarray
+    scale: np.ndarray
+
+    @classmethod
+    def of(cls, a, omega2) -> "DiagonalForm":
+        a, omega2 = np.asarray(a, float), np.asarray(omega2, float)
+        b2 = omega2 - a * a
+        critical = np.abs(b2) <= CRITICAL_BAND * omega2
+        p, m = duhamel.roots(a, np.where(critical, a * a + CRITICAL_BAND * omega2, omega2))
+        over = np.flatnonzero(~critical & (b2 < 0.0))
+        split = p - m
+        under = np.ones(a.size, bool)
+        under[over] = False
+        mode = np.concatenate([np.arange(a.size), over])
+        rate = np.concatenate([p, m[over]])
+        shift = np.concatenate([m, p[over]])
+        scale = np.concatenate([np.where(under, 2.0, 1.0) / split, -1.0 / split[over]])
+        return cls(a.size, mode, rate, shift, scale)
+
+    @property
+    def slots(self) -> int:
+        return self.mode.size
+
+    def propagator(self, tau: float) -> np.ndarray:
+        """exp(rate tau): each slot's free transition over tau, (S,)."""
+        return np.exp(self.rate * tau)
+
+    def spread(self, values, weights, out=None) -> np.ndarray:
+        """values[..., mode] * weights: (..., S) from each mode's values (..., N), complex; into
+        ``out`` if given."""
+        values = np.asarray(values)
+        N = self.modes
+        if out is None:
+            out = np.empty(values.shape[:-1] + (self.slots,), complex)
+        np.multiply(values, weights[:N], out=out[..., :N])
+        if self.slots > N:
+            np.multiply(values[..., self.mode[N:]], weights[N:], out=out[..., N:])
+        return out
+
+    def coordinates(self, q, v, out=None) -> np.ndarray:
+        """y (..., S) of the modes' coordinates and rates (..., N), into ``out`` if given."""
+        q, v = np.asarray(q), np.asarray(v)
+        out = self.spread(q, -self.shift, out)
+        N = self.modes
+        out[..., :N] += v
+        if self.slots > N:
+            out[..., N:] += v[..., self.mode[N:]]
+        out *= self.scale
+        return out
+
+    def rows(self, shapes) -> np.ndarray:
+        """Real rows r (..., S) with r @ Re y = shapes @ q, for shapes (..., N): a point's
+        deflection from the slots (shapes itself when every mode has one slot)."""
+        shapes = np.asarray(shapes)
+        return shapes if self.slots == self.modes else shapes[..., self.mode]
+
+    def physical(self, y):
+        """(q, q') (..., N) of the slots y (..., S)."""
+        y = np.asarray(y)
+        N = self.modes
+        q = y[..., :N].real.copy()
+        v = (y[..., :N] * self.rate[:N]).real
+        if self.slots > N:
+            extra = self.mode[N:]
+            q[..., extra] += y[..., N:].real
+            v[..., extra] += (y[..., N:] * self.rate[N:]).real
+        return q, v
