@@ -16,10 +16,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.blas import ddot, zaxpy
 
 from cases import Case, CaseError
 
-from . import duhamel
+from . import diagonal, duhamel
 from .half_modes import Half, load_coordinates, load_junction_history, local_load
 
 METHOD = "half-beams"
@@ -164,38 +165,51 @@ def _march(sub: _Dynamic, op: StepOperators, Binv, known, times, dt, steps, line
     sampled at ``times`` (N_dyn, T).
 
     ``linear``: F and M hold the values at the grid; otherwise F[k + 1] is step k's value.
+
+    The modes march in their complex diagonal form (:class:`analytic.diagonal.DiagonalForm`):
+    a step multiplies the slots y by exp(rate dt), reads the junction's (w, w') as two real
+    dot products with Re y, and adds the new forces' responses, each an axpy, so no step makes
+    an array.
     """
-    g = np.stack([sub.phi_j, sub.dphi_j])
-    c_prev_q, c_prev_v = op.qc - op.qr, op.vc - op.vr  # linear: the share of the step's start value
-    gain_q, gain_v = (op.qr, op.vr) if linear else (op.qc, op.vc)
-    q = np.zeros(sub.omega2.size)
-    vel = np.zeros(sub.omega2.size)
-    F = np.zeros(steps + 1)
-    M = np.zeros(steps + 1)
+    form = diagonal.DiagonalForm.of(sub.a, sub.omega2)
+    propagator = form.propagator(dt)
+    rows = np.ascontiguousarray(form.rows(np.stack([sub.phi_j, sub.dphi_j])))  # rows @ Re y: (w, w')_J
+    gain = form.coordinates(*((op.qr, op.vr) if linear else (op.qc, op.vc)))  # per unit modal force
+    unit_F, unit_M = form.spread(sub.phi_j, gain), form.spread(sub.dphi_j, gain)
+    if linear:  # the step's start values' share: the constant response less the ramp's
+        share = form.coordinates(op.qc - op.qr, op.vc - op.vr)
+        start_F, start_M = form.spread(sub.phi_j, share), form.spread(sub.dphi_j, share)
+    y = np.zeros(form.slots, complex)
+    real_parts, slots = y.view(float), form.slots  # Re y: every other float
+    (b00, b01), (b10, b11) = -Binv
+    known_w, known_slope = known.tolist()
+    F, M = [0.0] * (steps + 1), [0.0] * (steps + 1)
     order = np.argsort(times, kind="stable")
     out_q = np.zeros((sub.omega2.size, times.size))
     si = 0
     while si < times.size and times[order[si]] <= 0.0:
         si += 1  # at t = 0 everything is at rest
+    next_time = times[order[si]] if si < times.size else np.inf
     for k in range(steps):
-        qn, vn = op.free(q, vel)
-        if linear:
-            g0 = sub.force(F[k], M[k])
-            qn += g0 * c_prev_q
-            vn += g0 * c_prev_v
-        F[k + 1], M[k + 1] = -Binv @ (g @ qn + known[:, k])
-        g1 = sub.force(F[k + 1], M[k + 1])
-        q_old, v_old = q, vel
-        q = qn + g1 * gain_q
-        vel = vn + g1 * gain_v
         end = dt * (k + 1)
+        start = y.copy() if next_time <= end + TIME_SLACK * dt else None
+        y *= propagator
+        if linear:
+            zaxpy(start_F, y, a=F[k])
+            zaxpy(start_M, y, a=M[k])
+        w = ddot(rows[0], real_parts, slots, 0, 1, 0, 2) + known_w[k]
+        slope = ddot(rows[1], real_parts, slots, 0, 1, 0, 2) + known_slope[k]
+        F[k + 1], M[k + 1] = force, moment = b00 * w + b01 * slope, b10 * w + b11 * slope
+        zaxpy(unit_F, y, a=force)
+        zaxpy(unit_M, y, a=moment)
         while si < times.size and times[order[si]] <= end + TIME_SLACK * dt:
             j = order[si]
             tau = min(max(times[j] - dt * k, 1e-300), dt)
             part = StepOperators.over(sub.a, sub.omega2, tau)
-            out_q[:, j] = _advance(sub, part, (q_old, v_old), F[k:k + 2], M[k:k + 2], tau, dt, linear)[0]
+            out_q[:, j] = _advance(sub, part, form.physical(start), F[k:k + 2], M[k:k + 2], tau, dt, linear)[0]
             si += 1
-    return F, M, out_q
+            next_time = times[order[si]] if si < times.size else np.inf
+    return np.array(F), np.array(M), out_q
 
 
 def _advance(sub: _Dynamic, op: StepOperators, state, F, M, tau, dt, linear):
