@@ -54,11 +54,29 @@ CRITICAL_BAND = 1e-10
 
 @dataclass(frozen=True)
 class DiagonalForm:
-    """The slots y of N damped modes: ``mode`` (S,) the mode each slot belongs to (the first N
-    slots are modes 0 .. N - 1 in order; an over-damped mode's second slot follows them), its
-    root ``rate`` (y' = rate y + scale f), and the map from the mode's coordinate and rate,
-    y = scale (q' - shift q), whose inverse is q = Re sum y, q' = Re sum rate y over the mode's
-    slots."""
+    """The complex diagonal form of N damped modes: S slots y, each obeying y' = rate y +
+    scale f under the mode's modal force f.
+
+    A slot is y = scale (q' - shift q) of its mode's coordinate and rate, and the mode is the
+    real part of its slots' sums, q = Re sum y and q' = Re sum rate y. Make one with
+    :meth:`of`.
+
+    Attributes
+    ----------
+    modes : int
+        N, the modes.
+    mode : ndarray of int, shape (S,)
+        The mode of each slot: modes 0 .. N - 1 in order, then the second slot of every
+        over-damped mode.
+    rate : ndarray of complex, shape (S,)
+        The slot's characteristic root p (its companion root for an over-damped mode's second
+        slot), 1/s.
+    shift : ndarray of complex, shape (S,)
+        The other root: y is proportional to q' - shift q.
+    scale : ndarray of complex, shape (S,)
+        2 / (p - m) for an under-damped mode, 1 / (p - m) and -1 / (p - m) for an over-damped
+        one's two slots.
+    """
 
     modes: int
     mode: np.ndarray
@@ -112,6 +130,12 @@ class DiagonalForm:
             out[..., N:] += v[..., self.mode[N:]]
         out *= self.scale
         return out
+
+    def per_slot(self, values) -> np.ndarray:
+        """Each slot's row of a per-mode array (N, ...): values itself when every mode has one
+        slot."""
+        values = np.asarray(values)
+        return values if self.slots == self.modes else values[self.mode]
 
     def rows(self, shapes) -> np.ndarray:
         """Real rows r (..., S) with r @ Re y = shapes @ q, for shapes (..., N): a point's

@@ -5,7 +5,8 @@ slope. Half i receives s_i (F phi_J + M phi_J') as modal force (s = +1 left, -1 
 Unlike eqs (23)-(24), nothing re-sums the force history: the moving load's part of every
 modal coordinate is closed-form (:mod:`analytic.half_modes`), and the junction part is
 propagated exactly over each step by the damped oscillator's transition for a force held
-constant (or linear) over the step, so a step costs O(modes).
+constant (or linear) over the step, in the modes' complex diagonal form
+(:mod:`analytic.diagonal`), so a step costs O(modes).
 
 The displacement and slope at the junction at the constraint time are known + s_i B_i
 [F; M], so continuity gives [F; M] = -(B_L + B_R)^-1 (known_L - known_R): one constant

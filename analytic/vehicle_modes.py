@@ -6,8 +6,9 @@ closed form of Section 2 (eqs 4, 8, with the quasi-static correction: :func:`mod
 exact at any instant. The increment is held constant over each step of dt and fixed by the
 contact condition at the step's end, as the half-beams fix their junction forces
 (:mod:`analytic.junction`): every mode and the vehicle are propagated exactly over the step
-(the damped oscillator's transition, :class:`analytic.junction.StepOperators`; the
-vehicle's matrix exponential), so a step costs O(modes).
+(the beam's modes in their complex diagonal form, :mod:`analytic.diagonal`, a multiplication
+a step, with the responses of :class:`analytic.junction.StepOperators`; the vehicle's matrix
+exponential), so a step costs O(modes).
 
 At the end of step k -> k + 1 the contact point x_(k+1) moves as
 
@@ -174,19 +175,26 @@ class VehicleModes:
 @dataclass(frozen=True)
 class Pass:
     """The weight's passage over one segment: the exponents of its modal force and its exact
-    response over one full step (as in :func:`modal.coordinates_on_grid`)."""
+    response over one full step (as in :func:`modal.coordinates_on_grid`), the latter in the
+    modes' diagonal form (:class:`analytic.diagonal.DiagonalForm`): each slot's y over the step
+    is Re sum_m step[0] exp(e0 + s tau) + i Re sum_m step[1] exp(e0 + s tau), the exponents
+    taken per slot (slot_s, slot_e0: s and e0 of each slot's mode)."""
 
     seg: modal.SegmentTerms
     s: np.ndarray  # (N, m): the modal force on the segment is Re sum_m c exp(e0 + s tau)
     e0: np.ndarray
     t_in: float
     t_out: float
-    step_q: np.ndarray  # c times the response to exp(s tau) over one step, (N, m)
-    step_v: np.ndarray
+    step: np.ndarray  # (2, S, m)
+    slot_s: np.ndarray  # (S, m)
+    slot_e0: np.ndarray
 
 
-def passes(modes: modal.ModeSet, case: Case, v: float, dt: float) -> list[Pass]:
-    """The weight's passes over the segments (a vehicle standing still: one, for ever)."""
+def passes(modes: modal.ModeSet, form: diagonal.DiagonalForm, case: Case, v: float, dt: float) -> list[Pass]:
+    """The weight's passes over the segments (a vehicle standing still: one, for ever). A
+    slot's y = scale (q' - shift q) is real-linear in the mode's (q, q'), so its real and
+    imaginary parts over a step are each Re sum_m of the step's response coefficients, combined
+    per slot: the weight's step comes out of :func:`grid_sum` in the diagonal form."""
     d = case.load.direction
     out = []
     path = modal.load_path(case, v) if v > 0 else \
@@ -195,7 +203,11 @@ def passes(modes: modal.ModeSet, case: Case, v: float, dt: float) -> list[Pass]:
         seg = modes.segments[i]
         s = seg.rho * (d * v)
         Qq, Qv = duhamel.forced(s, 0.0, modes.a[:, None], modes.omega2[:, None], dt)
-        out.append(Pass(seg, s, seg.rho * (xi_in - seg.anchor), t_in, t_out, seg.c * Qq, seg.c * Qv))
+        e0 = seg.rho * (xi_in - seg.anchor)
+        of_q, of_v = (form.per_slot(x) for x in (seg.c * Qq, seg.c * Qv))
+        by_q, by_v = (-form.scale * form.shift)[:, None], form.scale[:, None]  # y = by_q q + by_v q'
+        step = np.array([by_q.real * of_q + by_v.real * of_v, by_q.imag * of_q + by_v.imag * of_v])
+        out.append(Pass(seg, s, e0, t_in, t_out, step, form.per_slot(s), form.per_slot(e0)))
     return out
 
 
@@ -214,18 +226,20 @@ def weight_part(modes: modal.ModeSet, path: list[Pass], P: float, t0: float, t1:
     return q, dq
 
 
-def weight_steps(modes: modal.ModeSet, path: list[Pass], P: float, grid: np.ndarray, lo: int, hi: int,
-                 out: np.ndarray | None = None, scratch: Scratch | None = None):
+def weight_steps(modes: modal.ModeSet, form: diagonal.DiagonalForm, path: list[Pass], P: float, grid: np.ndarray,
+                 lo: int, hi: int, out: np.ndarray | None = None, scratch: Scratch | None = None):
     """The weight's contribution over each step k = lo .. hi - 1 (from rest at its start) to
-    (q, q') at its end: (2, hi - lo, N), into ``out`` if given (work arrays from ``scratch``).
-    Full steps on one segment are exp(e0 + s (t_k - t_in)) times the precomputed step response,
-    all at once; a step in which the weight changes segment is integrated exactly in parts
+    the slots y at its end: (hi - lo, S), complex, into ``out`` if given (work arrays from
+    ``scratch``). Full steps on one segment are exp(e0 + s (t_k - t_in)) times the
+    precomputed step response, all at once, their real and imaginary parts written in place;
+    a step in which the weight changes segment is integrated exactly in parts
     (:func:`weight_part`)."""
     t0, t1 = grid[lo:hi], grid[lo + 1:hi + 1]
     dt = grid[1] - grid[0]
     if out is None:
-        out = np.empty((2, hi - lo, modes.count))
+        out = np.empty((hi - lo, form.slots), complex)
     out[...] = 0.0
+    parts = np.moveaxis(out.view(float).reshape(hi - lo, form.slots, 2), -1, 0)  # (2, steps, S): Re, Im
     straddles = np.zeros(hi - lo, bool)
     for p in path:
         inside = (t0 >= p.t_in) & (t1 <= p.t_out * (1 + 1e-12))
@@ -234,10 +248,10 @@ def weight_steps(modes: modal.ModeSet, path: list[Pass], P: float, grid: np.ndar
         if idx.size:
             first, last = idx[0], idx[-1] + 1
             # exp(e0 + s (t_k - t_in)): the shape terms at the step's start, along the uniform grid
-            e0 = p.e0 + p.s * (t0[first] - p.t_in)
-            grid_sum(P * np.array([p.step_q, p.step_v]), e0, p.s * dt, last - first, out[:, first:last], scratch)
+            e0 = p.slot_e0 + p.slot_s * (t0[first] - p.t_in)
+            grid_sum(P * p.step, e0, p.slot_s * dt, last - first, parts[:, first:last], scratch)
     for b in np.flatnonzero(straddles):
-        out[0, b], out[1, b] = weight_part(modes, path, P, t0[b], t1[b])
+        out[b] = form.coordinates(*weight_part(modes, path, P, t0[b], t1[b]))
     return out
 
 
@@ -267,13 +281,14 @@ class Axles:
     offsets: np.ndarray  # (A,)
     windows: np.ndarray  # (A, 2)
     paths: list  # per axle, its list of Pass
+    form: diagonal.DiagonalForm | None = None  # the modes' diagonal form, of the weights' steps
 
     @classmethod
-    def of(cls, modes: modal.ModeSet, case: Case, v: float, dt: float) -> "Axles":
-        lead = passes(modes, case, v, dt)
+    def of(cls, modes: modal.ModeSet, form: diagonal.DiagonalForm, case: Case, v: float, dt: float) -> "Axles":
+        lead = passes(modes, form, case, v, dt)
         windows = windows_of(case, v)
         paths = [[replace(p, t_in=p.t_in + t_in, t_out=p.t_out + t_in) for p in lead] for t_in in windows[:, 0]]
-        return cls(np.asarray(case.load.vehicle.offsets, float), windows, paths)
+        return cls(np.asarray(case.load.vehicle.offsets, float), windows, paths, form)
 
     @property
     def count(self) -> int:
@@ -291,15 +306,16 @@ class Axles:
         return case.load_start + case.load.direction * (v * np.asarray(t, float)[:, None] - self.offsets[None, :])
 
     def weight_steps(self, modes, W, grid, lo, hi, out=None, scratch: Scratch | None = None):
-        """Every axle's weight over the steps lo .. hi - 1, summed: (2, hi - lo, N), q and q',
-        into ``out`` if given (work arrays from ``scratch``)."""
+        """Every axle's weight over the steps lo .. hi - 1, summed: (hi - lo, S), the slots'
+        y, into ``out`` if given (work arrays from ``scratch``)."""
         scratch = scratch or Scratch()
         if out is None:
-            out = np.empty((2, hi - lo, modes.count))
+            out = np.empty((hi - lo, self.form.slots), complex)
         out[...] = 0.0
         for (t_in, t_out), path in zip(self.windows, self.paths):
             if t_in < grid[hi] and t_out > grid[lo]:
-                out += weight_steps(modes, path, W, grid, lo, hi, scratch.array("axle", out.shape), scratch)
+                out += weight_steps(modes, self.form, path, W, grid, lo, hi,
+                                    scratch.array("axle", out.shape, complex), scratch)
         return out
 
     def weight_part(self, modes, W, t0, t1):
@@ -344,7 +360,8 @@ class Marcher:
         self.W = vehicle.weight
         self.dt = dt = passage_time(case, v) / steps
         self.grid = dt * np.arange(steps + 1)
-        self.axles = axles = Axles.of(modes, case, v, dt)
+        self.form = diagonal.DiagonalForm.of(modes.a, modes.omega2)
+        self.axles = axles = Axles.of(modes, self.form, case, v, dt)
         A, N = axles.count, modes.count
         self.own = own = VehicleModes.of(vehicle)
         self.x_mid = case.load_start + case.load.direction * v * (self.grid[1:] - 0.5 * dt)  # the leading axle's
@@ -352,7 +369,6 @@ class Marcher:
         self.profile = Profile(case.irregularities)(case.from_left(axles.positions(case, v, self.grid)))
         self.beam_op = StepOperators.over(modes.a, modes.omega2, dt)
         self.own_op = own.operators(dt)
-        self.form = diagonal.DiagonalForm.of(modes.a, modes.omega2)
         self.propagator = self.form.propagator(dt)
         self.times = np.asarray(times, float)
         self.order = np.argsort(self.times, kind="stable")
@@ -379,7 +395,8 @@ class Marcher:
         while the next block's is made (:func:`prefetched` holds at most these two)."""
         parity = (lo // STEP_BLOCK) % 2
         if self.geometry_spaces[parity] is None:
-            self.geometry_spaces[parity] = GeometrySpace.of(self.axles.count, STEP_BLOCK, self.modes.count)
+            self.geometry_spaces[parity] = GeometrySpace.of(self.axles.count, STEP_BLOCK, self.modes.count,
+                                                            self.form.slots)
         return Geometry.over(self.modes, self.case, self.axles, self.grid, lo, hi, self.x_mid[lo],
                              self.case.load.direction * self.v * self.dt, self.profile[lo + 1:hi + 1],
                              self.active[lo + 1:hi + 1], self.geometry_spaces[parity])
@@ -544,7 +561,7 @@ def marches(modes: modal.ModeSet, case: Case, v: float, steps: int, times) -> tu
     fine, coarse = Marcher(modes, case, v, steps, times), Marcher(modes, case, v, steps // 2, times)
     for lo, hi, geometry in prefetched(fine):
         fine.advance(geometry, lo, hi)
-        coarse.advance(geometry.coarsened(fine.beam_op), lo // 2, hi // 2)
+        coarse.advance(geometry.coarsened(fine.propagator), lo // 2, hi // 2)
     return fine.result(), coarse.result()
 
 
@@ -569,7 +586,7 @@ def lift_off(flexibility, gap, W, active):
 class Geometry:
     """What the steps lo .. hi - 1 take from the path, for A axles: the mode shapes at each
     contact's mid positions (phi_mid) and end positions (phi_end), (A, block, N) each, 0 off the
-    beam; the weights' step from rest (weight: (2, block, N), q and q'); the residual flexibility
+    beam; the weights' step from rest (weight: (block, S), in the modes' diagonal form); the residual flexibility
     between the contacts at the end positions (residual: (block, A, A)); the profile and whether
     each axle is on the beam at the step ends ((block, A))."""
 
@@ -588,7 +605,7 @@ class Geometry:
         ``space`` if given (valid until the space makes another block)."""
         B, A, N = hi - lo, axles.count, modes.count
         d = case.load.direction
-        space = space or GeometrySpace.of(A, B, N)
+        space = space or GeometrySpace.of(A, B, N, axles.form.slots)
         # the shapes at the steps' mid and end positions, alternately on one grid of half steps
         both = space.shapes[:, :2 * B]
         for a, offset in enumerate(axles.offsets):
@@ -597,21 +614,17 @@ class Geometry:
             else:
                 both[a] = 0.0
         phi_mid, phi_end = both[:, 0::2], both[:, 1::2]
-        weight = axles.weight_steps(modes, case.load.vehicle.weight, grid, lo, hi, space.weight[:, :B], space.scratch)
+        weight = axles.weight_steps(modes, case.load.vehicle.weight, grid, lo, hi, space.weight[:B], space.scratch)
         x_end = x_mid + 0.5 * dx + dx * np.arange(B)[:, None] - d * axles.offsets[None, :]  # (B, A)
         return cls(phi_mid, phi_end, weight, _residual(case, modes, x_end, phi_end), profile, active)
 
-    def coarsened(self, fine_op) -> "Geometry":
+    def coarsened(self, fine_propagator) -> "Geometry":
         """The same stretch in steps twice as long: step m's mid position is the fine step 2m's
         end and its end the fine step 2m + 1's; the weight over it is the fine step 2m's response
-        carried over the fine step 2m + 1 (``fine_op``, the beam's fine step) plus that step's."""
-        q0, v0 = self.weight[0, 0::2], self.weight[1, 0::2]
-        qq, qv, vq, vv = fine_op.qq, fine_op.qv, fine_op.vq, fine_op.vv
-        weight = np.empty((2,) + q0.shape)
-        for row, (a, b) in enumerate(((qq, qv), (vq, vv))):  # (a q0 + b v0) + the fine step 2m + 1's
-            np.multiply(a, q0, out=weight[row])
-            weight[row] += b * v0
-            weight[row] += self.weight[row, 1::2]
+        carried over the fine step 2m + 1 (``fine_propagator``, the slots' free transition over a
+        fine step) plus that step's."""
+        weight = self.weight[0::2] * fine_propagator
+        weight += self.weight[1::2]
         return Geometry(self.phi_end[:, 0::2], self.phi_end[:, 1::2], weight, self.residual[1::2], self.profile[1::2],
                         self.active[1::2])
 
@@ -620,8 +633,8 @@ class Geometry:
 class GeometrySpace:
     """The large arrays of one block's :class:`Geometry`, made once per march and reused
     (:class:`uniform_grid.Scratch`: fresh ones cost more in page faults than in arithmetic):
-    the shapes at the half-step grid (A, 2 block, N), the weights' step (2, block, N) and the
-    work arrays of their sums of exponentials. A march alternates two, one filled in the
+    the shapes at the half-step grid (A, 2 block, N), the weights' step in the modes' S slots
+    (block, S) and the work arrays of their sums of exponentials. A march alternates two, one filled in the
     geometry's worker thread while the other is marched (:func:`prefetched`)."""
 
     shapes: np.ndarray
@@ -629,8 +642,8 @@ class GeometrySpace:
     scratch: Scratch
 
     @classmethod
-    def of(cls, axles: int, block: int, modes: int) -> "GeometrySpace":
-        return cls(np.empty((axles, 2 * block, modes)), np.empty((2, block, modes)), Scratch())
+    def of(cls, axles: int, block: int, modes: int, slots: int) -> "GeometrySpace":
+        return cls(np.empty((axles, 2 * block, modes)), np.empty((block, slots), complex), Scratch())
 
 
 @dataclass(frozen=True)
@@ -686,7 +699,7 @@ class Block:
         share = (1.0 - theta) * active
         rows = form.rows(ends)
         unit = form.spread(mids, space.unit_slots, out=space.unit[:B])
-        weight = form.coordinates(geometry.weight[0], geometry.weight[1], out=space.weight[:B])
+        weight = geometry.weight
         return cls(phi_mid, rows, weight, unit, known, share, -through * share[:, None, :], flexibility, solve)
 
 
@@ -694,14 +707,13 @@ class Block:
 class Workspace:
     """The blocks' large arrays, made once per march (a block's fresh arrays cost more in page
     faults than in arithmetic): in the beam's diagonal form ``form`` the unit responses
-    (STEP_BLOCK, A, S) and the weights' step (STEP_BLOCK, S), and the real unit responses
+    (STEP_BLOCK, A, S), and the real unit responses
     (STEP_BLOCK, A, N); and what every block shares: each slot's response to a unit held force
     (unit_slots: (S,)) and a wheel's rise under its own unit increment (own_flexibility:
     psi_wheel^2 qc summed over the vehicle's own modes)."""
 
     form: diagonal.DiagonalForm
     unit: np.ndarray
-    weight: np.ndarray
     held: np.ndarray
     unit_slots: np.ndarray
     own_flexibility: float
@@ -709,8 +721,8 @@ class Workspace:
     @classmethod
     def of(cls, form, beam_op, own, own_op, axles) -> "Workspace":
         A, S = axles.count, form.slots
-        return cls(form, np.empty((STEP_BLOCK, A, S), complex), np.empty((STEP_BLOCK, S), complex),
-                   np.empty((STEP_BLOCK, A, form.modes)), form.coordinates(beam_op.qc, beam_op.vc),
+        return cls(form, np.empty((STEP_BLOCK, A, S), complex), np.empty((STEP_BLOCK, A, form.modes)),
+                   form.coordinates(beam_op.qc, beam_op.vc),
                    float(np.sum(own.wheel ** 2 * own_op["qc"])))
 
 

@@ -199,10 +199,11 @@ def test_the_profile_pieces_match_their_formulas_and_derivatives():
 
 def test_the_march_shapes_and_weight_steps_are_the_exact_ones_along_the_path():
     """The march evaluates the shapes and the weight's steps exactly at every S-th point and by
-    quintic Hermite between (analytic.uniform_grid, bound 1.4e-9 of the terms' size): against
-    ModeSet.shapes point by point, and the weight's exact integration step by step, across the
-    junction and the first steps of the passage."""
-    from analytic import global_modes, vehicle_modes
+    quintic Hermite between (analytic.uniform_grid, bound 1.4e-9 of the terms' size), the
+    weight's in the modes' diagonal form: against ModeSet.shapes point by point, and the
+    weight's exact integration step by step, across the junction and the first steps of the
+    passage."""
+    from analytic import diagonal, global_modes, vehicle_modes
     case = cases.load("vehicle_case_study_2")
     modes = global_modes.damped_modes(case, 300).modes
     dx = 1.4e-3
@@ -211,10 +212,11 @@ def test_the_march_shapes_and_weight_steps_are_the_exact_ones_along_the_path():
     exact = modes.shapes(x + dx * np.arange(1500))
     assert np.abs(shapes.T - exact).max() < 1e-8 * np.abs(exact).max()
     v, dt = 83.33, 1.7e-5
-    path = vehicle_modes.passes(modes, case, v, dt)
+    form = diagonal.DiagonalForm.of(modes.a, modes.omega2)
+    path = vehicle_modes.passes(modes, form, case, v, dt)
     grid = dt * np.arange(801)
     W = case.load.vehicle.weight
-    dq, dv = vehicle_modes.weight_steps(modes, path, W, grid, 0, 800)
+    dq, dv = form.physical(vehicle_modes.weight_steps(modes, form, path, W, grid, 0, 800))
     for k in (0, 1, 399, 799):
         q, qd = vehicle_modes.weight_part(modes, path, W, grid[k], grid[k + 1])
         assert np.abs(dq[k] - q).max() < 1e-8 * np.abs(q).max()
@@ -567,7 +569,7 @@ def test_the_march_with_its_geometry_made_ahead_in_a_thread_is_the_march_made_bl
         fine, coarse = (vehicle_modes.Marcher(modes, case, 100.0, n, times) for n in (steps, steps // 2))
         for lo, hi, geometry in vehicle_modes.prefetched(fine, ahead=ahead):
             fine.advance(geometry, lo, hi)
-            coarse.advance(geometry.coarsened(fine.beam_op), lo // 2, hi // 2)
+            coarse.advance(geometry.coarsened(fine.propagator), lo // 2, hi // 2)
         return fine.result(), coarse.result()
 
     for threaded, sequential in zip(pair(True), pair(False)):
