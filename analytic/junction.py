@@ -67,6 +67,16 @@ class StepOperators:
     def free(self, q, vel):
         return self.qq * q + self.qv * vel, self.vq * q + self.vv * vel
 
+    def after(self, q, vel, held, rise=None):
+        """(q, q') after tau from (q, q'), under the modal forces ``held`` (N,) constant over
+        tau plus, if given, ``rise`` (N,) reached linearly from 0 at its end: a snapshot within
+        a step of the half-beams' junction or a vehicle's contacts."""
+        qn, vn = self.free(q, vel)
+        qn, vn = qn + held * self.qc, vn + held * self.vc
+        if rise is not None:
+            qn, vn = qn + rise * self.qr, vn + rise * self.vr
+        return qn, vn
+
 
 @dataclass(frozen=True)
 class _Dynamic:
@@ -215,11 +225,8 @@ def _march(sub: _Dynamic, op: StepOperators, Binv, known, times, dt, steps, line
 
 def _advance(sub: _Dynamic, op: StepOperators, state, F, M, tau, dt, linear):
     """State after tau in a step starting from ``state``; F, M hold (start, end-or-step) values."""
-    q, vel = state
-    qn, vn = op.free(q, vel)
     g1 = sub.force(F[1], M[1])
     if not linear:
-        return qn + g1 * op.qc, vn + g1 * op.vc
+        return op.after(*state, g1)
     g0 = sub.force(F[0], M[0])
-    f = tau / dt  # the ramp reaches f of its rise at tau; qr, vr are per unit rise over tau
-    return qn + g0 * (op.qc - f * op.qr) + g1 * f * op.qr, vn + g0 * (op.vc - f * op.vr) + g1 * f * op.vr
+    return op.after(*state, g0, (g1 - g0) * (tau / dt))  # the ramp rises by tau / dt of its step's rise

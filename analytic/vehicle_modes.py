@@ -730,8 +730,7 @@ def within_step(modes, axles, W, previous, held_shape, t_start, tau):
     """The modal coordinates tau into a step from ``previous`` (2, N), under the held forces'
     modal loads ``held_shape`` (N,) and the weights."""
     part = StepOperators.over(modes.a, modes.omega2, tau)
-    return part.free(previous[0], previous[1])[0] + held_shape * part.qc + \
-        axles.weight_part(modes, W, t_start, t_start + tau)[0]
+    return part.after(previous[0], previous[1], held_shape)[0] + axles.weight_part(modes, W, t_start, t_start + tau)[0]
 
 
 def _residual(case, modes, x, phi):
