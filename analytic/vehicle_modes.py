@@ -311,9 +311,13 @@ class Axles:
         scratch = scratch or Scratch()
         if out is None:
             out = np.empty((hi - lo, self.form.slots), complex)
-        out[...] = 0.0
-        for (t_in, t_out), path in zip(self.windows, self.paths):
-            if t_in < grid[hi] and t_out > grid[lo]:
+        on = [path for (t_in, t_out), path in zip(self.windows, self.paths) if t_in < grid[hi] and t_out > grid[lo]]
+        if not on:
+            out[...] = 0.0
+        for i, path in enumerate(on):  # the first axle's into out itself, the others' added
+            if i == 0:
+                weight_steps(modes, self.form, path, W, grid, lo, hi, out, scratch)
+            else:
                 out += weight_steps(modes, self.form, path, W, grid, lo, hi,
                                     scratch.array("axle", out.shape, complex), scratch)
         return out
