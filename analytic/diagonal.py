@@ -86,6 +86,20 @@ class DiagonalForm:
 
     @classmethod
     def of(cls, a, omega2) -> "DiagonalForm":
+        """The form of N modes from their damping and squared frequencies.
+
+        Parameters
+        ----------
+        a : array_like, shape (N,)
+            The modal damping a_j, 1/s (>= 0).
+        omega2 : array_like, shape (N,)
+            omega_j^2, (rad/s)^2 (> 0).
+
+        Returns
+        -------
+        DiagonalForm
+            One slot per under-damped (or critically damped) mode, two per over-damped one.
+        """
         a, omega2 = np.asarray(a, float), np.asarray(omega2, float)
         b2 = omega2 - a * a
         critical = np.abs(b2) <= CRITICAL_BAND * omega2
@@ -102,15 +116,41 @@ class DiagonalForm:
 
     @property
     def slots(self) -> int:
+        """S, the slots."""
         return self.mode.size
 
     def propagator(self, tau: float) -> np.ndarray:
-        """exp(rate tau): each slot's free transition over tau, (S,)."""
+        """Each slot's free transition over a time.
+
+        Parameters
+        ----------
+        tau : float
+            The time, s.
+
+        Returns
+        -------
+        ndarray of complex, shape (S,)
+            exp(rate tau): the free slots after tau are the slots times it.
+        """
         return np.exp(self.rate * tau)
 
     def spread(self, values, weights, out=None) -> np.ndarray:
-        """values[..., mode] * weights: (..., S) from each mode's values (..., N), complex; into
-        ``out`` if given."""
+        """Each slot's weight times its mode's value.
+
+        Parameters
+        ----------
+        values : array_like, shape (..., N)
+            One value per mode (a mode shape at points, say).
+        weights : ndarray, shape (S,)
+            One weight per slot.
+        out : ndarray of complex, shape (..., S), optional
+            Where to write.
+
+        Returns
+        -------
+        ndarray of complex, shape (..., S)
+            values[..., mode] * weights.
+        """
         values = np.asarray(values)
         N = self.modes
         if out is None:
@@ -121,7 +161,20 @@ class DiagonalForm:
         return out
 
     def coordinates(self, q, v, out=None) -> np.ndarray:
-        """y (..., S) of the modes' coordinates and rates (..., N), into ``out`` if given."""
+        """The slots of the modes' coordinates and rates.
+
+        Parameters
+        ----------
+        q, v : array_like, shape (..., N)
+            Each mode's coordinate and its rate (a state, or a force's response from rest).
+        out : ndarray of complex, shape (..., S), optional
+            Where to write.
+
+        Returns
+        -------
+        ndarray of complex, shape (..., S)
+            y = scale (q' - shift q), per slot.
+        """
         q, v = np.asarray(q), np.asarray(v)
         out = self.spread(q, -self.shift, out)
         N = self.modes
@@ -132,19 +185,50 @@ class DiagonalForm:
         return out
 
     def per_slot(self, values) -> np.ndarray:
-        """Each slot's row of a per-mode array (N, ...): values itself when every mode has one
-        slot."""
+        """Each slot's row of a per-mode array.
+
+        Parameters
+        ----------
+        values : array_like, shape (N, ...)
+            One row per mode.
+
+        Returns
+        -------
+        ndarray, shape (S, ...)
+            values[mode]: ``values`` itself when every mode has one slot.
+        """
         values = np.asarray(values)
         return values if self.slots == self.modes else values[self.mode]
 
     def rows(self, shapes) -> np.ndarray:
-        """Real rows r (..., S) with r @ Re y = shapes @ q, for shapes (..., N): a point's
-        deflection from the slots (shapes itself when every mode has one slot)."""
+        """Real rows that read a point's deflection from the slots' real parts.
+
+        Parameters
+        ----------
+        shapes : array_like, shape (..., N)
+            The mode shapes at the points.
+
+        Returns
+        -------
+        ndarray, shape (..., S)
+            r with r @ Re y = shapes @ q: ``shapes`` itself when every mode has one slot.
+        """
         shapes = np.asarray(shapes)
         return shapes if self.slots == self.modes else shapes[..., self.mode]
 
     def physical(self, y):
-        """(q, q') (..., N) of the slots y (..., S)."""
+        """The modes' coordinates and rates of the slots.
+
+        Parameters
+        ----------
+        y : array_like of complex, shape (..., S)
+            The slots.
+
+        Returns
+        -------
+        q, v : ndarray, shape (..., N)
+            q = Re sum y and q' = Re sum rate y over each mode's slots.
+        """
         y = np.asarray(y)
         N = self.modes
         q = y[..., :N].real.copy()

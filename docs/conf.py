@@ -50,7 +50,8 @@ numpydoc_show_class_members = False
 # (the method contract's and the prepared solver's); the others are not rendered.
 numpydoc_validation_checks = {"GL08", "PR01", "PR02", "RT01"}
 numpydoc_validation_exclude = {r"^cases\.(Case|Beam|Segment|Load|Damping|Run|RunResult|EnvelopeResult)$",
-                               r"^analytic\.modal\.ModeSet$", r"\.__init__$"}  # a dataclass's: its Attributes
+                               r"^analytic\.modal\.ModeSet$", r"^analytic\.diagonal\.DiagonalForm$",
+                               r"\.__init__$"}  # a dataclass's: its Attributes
 autodoc_default_options = {"members": False}
 autosummary_generate = True
 sphinx_gallery_conf = {
