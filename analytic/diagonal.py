@@ -99,8 +99,19 @@ class DiagonalForm:
         -------
         DiagonalForm
             One slot per under-damped (or critically damped) mode, two per over-damped one.
+
+        Raises
+        ------
+        ValueError
+            A mode with omega^2 <= 0 (a rigid-body mode has no damped oscillator's roots: its
+            slots would divide by p - m = 0) or with a non-finite value.
         """
         a, omega2 = np.asarray(a, float), np.asarray(omega2, float)
+        bad = np.flatnonzero(~(np.isfinite(a) & np.isfinite(omega2) & (omega2 > 0.0)))
+        if bad.size:
+            j = int(bad[0])
+            raise ValueError(f"diagonal form: mode {j} has a = {a[j]!r}, omega^2 = {omega2[j]!r}; "
+                             "it needs finite values and omega^2 > 0")
         b2 = omega2 - a * a
         critical = np.abs(b2) <= CRITICAL_BAND * omega2
         p, m = duhamel.roots(a, np.where(critical, a * a + CRITICAL_BAND * omega2, omega2))

@@ -43,3 +43,9 @@ def test_the_coordinates_of_a_state_give_it_back_and_its_rows_its_deflection():
     assert np.allclose(back[0], q, rtol=0, atol=1e-12) and np.allclose(back[1], v, rtol=0, atol=1e-9)
     shapes = rng.standard_normal(A.size)
     assert np.allclose(form.rows(shapes) @ y.real.T, q @ shapes, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("a, omega2", [(0.0, 0.0), (0.1, -4.0), (np.nan, 4.0)])
+def test_a_mode_without_two_roots_is_refused_with_its_number_not_stepped_as_nan(a, omega2):
+    with pytest.raises(ValueError, match="mode 1 has"):
+        diagonal.DiagonalForm.of([0.3, a], [9.0, omega2])
