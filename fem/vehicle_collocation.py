@@ -100,7 +100,6 @@ class StagePaths:
         # (steps, s, A) and (steps, s, A, 4)
         self.element = np.stack([p[1].reshape(shape) for p in stage], axis=-1)
         self.dofs = np.stack([p[2].reshape(shape + (4,)) for p in stage], axis=-2)  # 0 where constrained
-        self.element_dofs = to_free[2 * self.element[..., None] + np.arange(4)]  # -1 where constrained
         self.N = np.stack([p[3][0].reshape(shape + (4,)) for p in stage], axis=-2)
         self.ridge = np.stack([p[4][0].reshape(shape) for p in stage], axis=-1)
         self.on = axles_on_beam(case, v, stage_t.ravel(), offsets, t_end).reshape(shape + (len(offsets),))
@@ -112,20 +111,39 @@ class StagePaths:
         self.ridge_end = np.stack([p[4][0] for p in end], axis=1)
         self.ridge_slope_end = np.stack([p[4][1] for p in end], axis=1)
         self.on_end = axles_on_beam(case, v, grid, offsets, t_end)
-        # The steps where every axle is on the beam at every stage, and in one element (the
-        # rule on a single vehicle: a step travels a quarter element), and that element: their
-        # contact system needs no search for the elements under the contacts.
-        steps = shape[0]
-        on_flat, element_flat = self.on.reshape(steps, -1), self.element.reshape(steps, -1)
-        self.first_element = element_flat[np.arange(steps), on_flat.argmax(axis=1)]
-        self.all_on = on_flat.all(axis=1)
-        self.one_element = self.all_on & (element_flat == self.first_element[:, None]).all(axis=1)
+
+
+@dataclass(frozen=True)
+class CouplingBlock:
+    """What the contacts' path alone fixes over the steps k0 .. k0 + K - 1, made ahead for the
+    block (a Python statement per element crossed, not per step): the contacts' stage
+    displacements' sensitivity to the stage forces, and each contact's response at the step's
+    end per unit stage force, on a span of the free DOFs (contacts stage-major, like G)."""
+
+    k0: int
+    # the springs' (s A) x (s A) system (I / k_c - R + G diag(on)), an axle off the beam at a
+    # stage its row dF = 0, and its inverse
+    system: np.ndarray  # (K, sA, sA)
+    inverse: np.ndarray  # (K, sA, sA)
+    held: np.ndarray  # (K, sA): G (on W), the weights' share in the stage displacements
+    start: np.ndarray  # (K, sA): the first free DOF of each contact's span
+    shared: np.ndarray  # (K,): every contact's span starts at the same DOF
+    response_u: np.ndarray  # (K, sA, L): u_(n+1) per unit stage force, on the span
+    response_v: np.ndarray  # (K, sA, L): u'_(n+1) likewise
 
 
 class CollocationMarch:
     """The coupled step, one method per job: the beam's stages without the contacts
-    (:meth:`free_stages`), the contacts' stage system (:meth:`coupling`, :meth:`increments`),
-    the stages with the contact forces and the step's end (:meth:`end_of_step`)."""
+    (:meth:`free_stages`) and their displacements at the contacts (:meth:`free_displacements`),
+    the contacts' stage system (:meth:`increments`), the stages with the contact forces and the
+    step's end (:meth:`end_of_step`). What the contacts' path alone fixes (the system's matrix
+    and each contact's response) is made ahead, a block of steps at a time (:meth:`block`)."""
+
+    # The steps of the first block of couplings, before their spans' length is known.
+    FIRST_BLOCK_STEPS = 64
+    # A block of couplings holds about this many bytes (G and the responses on their spans: some
+    # 40 kB a step for one axle on case study 2, whose slowest window spans some 770 DOFs).
+    BLOCK_BYTES = 8 * 2**20
 
     def __init__(self, sysm, element, mesh, case, v: float, grid, stages: int, t_end: float):
         vehicle = case.load.vehicle
@@ -133,7 +151,8 @@ class CollocationMarch:
         self.rule = rule = GaussLegendre.of(stages)
         self.matrices = StageMatrices(rule, sysm.M, sysm.C, sysm.K, dt, BAND)
         mu = self.matrices.mu
-        to_free = sysm.to_free
+        self.n, self.to_free = sysm.K.shape[0], sysm.to_free
+        to_free = self.to_free
         self.velocity_x = case.load.direction * v
         self.paths = StagePaths(case, mesh, element, to_free, self.velocity_x, v, grid, rule, t_end)
         self.Mv, self.Cv, self.Kv = vehicle.matrices()
@@ -155,8 +174,8 @@ class CollocationMarch:
         self.loading = step.loading  # a stage force's share in Vt_k: mu_k Tinv_kj, (kept, s)
         self.R = np.kron(self.own.R, np.eye(A))  # axle a's stage j to its stage i (stage-major, like G)
         self.eye = np.eye(stages * A)
-        self.springs = self.eye / self.k_c - self.R  # the contact system of a step with every axle on
-        self.everyone = np.nonzero(np.ones((stages, A), bool))  # (stage, axle) of every contact
+        self.springs = self.eye / self.k_c - self.R  # the contact system without the beam's share G
+        self.block_steps = self.FIRST_BLOCK_STEPS  # then as many as BLOCK_BYTES hold (:meth:`block`)
 
     def free_stages(self, u, vel) -> list:
         """Vt0_k: the transformed stages without the contact forces."""
@@ -164,47 +183,83 @@ class CollocationMarch:
         return [self.matrices.solve(j, self.from_velocity[j] * Mv_n - self.from_displacement[j] * Ku_n)
                 for j in self.kept]
 
-    def coupling(self, k: int, u, stage0):
-        """Step k's contact stage displacements without the forces w0 (s, A), their sensitivity to
-        the stage forces G ((s A) x (s A), stage-major) and the sources: per element under a
-        contact on the beam, its (stage, axle) index arrays."""
+    def block(self, k0: int) -> CouplingBlock:
+        """The couplings of the steps from k0 on, as many as BLOCK_BYTES hold. A contact (i, a)
+        on the beam in element e is a source: for each kept eigenvalue k, S_k^-1's columns at
+        e's DOFs on their window give every contact's sensitivity to it,
+
+            G_(ia, jc) += Re'(factor_k,ij N_ia^T S_k^-1[dofs_ia, e] N_jc),
+
+        and its response at the step's end, Re sum_k end_k loading_k,j S_k^-1[:, e] N_jc, on the
+        span that holds every kept eigenvalue's window of e. Grouped by source element, each
+        element's columns are read once for all the block's steps that load it."""
+        paths, matrices, n = self.paths, self.matrices, self.n
+        s, A = paths.on.shape[1:]
+        C = s * A
+        k1 = min(paths.on.shape[0], k0 + self.block_steps)
+        on = paths.on[k0:k1].reshape(-1, C)
+        element = paths.element[k0:k1].reshape(-1, C)
+        dofs, N = paths.dofs[k0:k1].reshape(-1, C, 4), paths.N[k0:k1].reshape(-1, C, 4)
+        K = on.shape[0]
+        steps, contacts = np.nonzero(on)
+        order = np.argsort(element[steps, contacts], kind="stable")
+        steps, contacts = steps[order], contacts[order]
+        sources, first = np.unique(element[steps, contacts], return_index=True)
+        groups = np.split(np.arange(steps.size), first[1:])
+        windows = {(j, int(e)): matrices.columns(j, int(e), self.to_free[2 * int(e) + np.arange(4)])
+                   for e in sources for j in self.kept}
+        span_lo = {int(e): min(windows[j, int(e)].lo for j in self.kept) for e in sources}
+        length = max((max(windows[j, e].lo + windows[j, e].values.shape[0] for j in self.kept) - lo
+                      for e, lo in span_lo.items()), default=1)
+        G = np.zeros((K, C, C))
+        start = np.zeros((K, C), np.int64)
+        response_u, response_v = np.zeros((K, C, length)), np.zeros((K, C, length))
+        stage_of = np.repeat(np.arange(s), A)  # contact -> its stage
+        for e, group in zip(sources, groups):
+            kk, cc = steps[group], contacts[group]
+            lo = min(span_lo[int(e)], n - length)
+            start[kk, cc] = lo
+            for j in self.kept:
+                window = windows[j, int(e)]
+                # every contact of the source's steps reads the columns at its own DOFs
+                seen = np.einsum("mtd,mtdq->mtq", N[kk], window.at(dofs[kk]))
+                seen = np.einsum("mtq,mq->mt", seen, N[kk, cc])
+                G[kk, :, cc] += (self.factor[j][stage_of[None, :], stage_of[cc][:, None]] * seen).real
+                loaded = (N[kk, cc] @ window.values.T) * self.loading[j, stage_of[cc]][:, None]  # (m, window)
+                span = slice(window.lo - lo, window.lo - lo + window.values.shape[0])
+                response_u[kk, cc, span] += (self.end_u[j] * loaded).real
+                response_v[kk, cc, span] += (self.end_v[j] * loaded).real
+        # an axle off the beam: no force, no span of its own; it shares the step's first one
+        first_on = np.where(on.any(axis=1), start[np.arange(K), on.argmax(axis=1)], 0)
+        start = np.where(on, start, first_on[:, None])
+        self.block_steps = int(np.clip(self.BLOCK_BYTES // (8 * C * (C + 2 * length)), 16, 4096))
+        system = np.where(on[:, :, None], self.springs + G * on[:, None, :], self.eye)
+        held = np.einsum("kij,kj->ki", G, on * self.W)
+        return CouplingBlock(k0, system, np.linalg.inv(system), held, start, (start == start[:, :1]).all(axis=1), response_u, response_v)
+
+    def free_displacements(self, k: int, u, stage0):
+        """w0 (s, A): step k's contact stage displacements without the contact forces,
+        w0_ai = N_ai . (u_n + dt Re' sum_k T_ik lambda_k Vt0_k) at its element's DOFs."""
         paths, dt, rule = self.paths, self.dt, self.rule
-        on, el, dofs, N = paths.on[k], paths.element[k], paths.dofs[k], paths.N[k]
-        # w0_ai = N_ai . (u_n + dt Re' sum_k T_ik lambda_k Vt0_k) at its element's DOFs
+        dofs, N = paths.dofs[k], paths.N[k]
         w0 = (N * u[dofs]).sum(axis=-1)
         for j in self.kept:
             w0 += dt * rule.weight[j] * (self.P[:, j, None] * (N * stage0[j][dofs]).sum(axis=-1)).real
-        if paths.one_element[k]:
-            sources = {int(paths.first_element[k]): self.everyone}
-        else:
-            stage_of, axle_of = np.nonzero(on)
-            sources = {int(e): (stage_of[el[stage_of, axle_of] == e], axle_of[el[stage_of, axle_of] == e])
-                       for e in np.unique(el[stage_of, axle_of])}
-        s, A = on.shape
-        G = np.zeros((s, A, s, A))
-        for j in self.kept:
-            for e, (jj, c) in sources.items():
-                window = self.matrices.columns(j, e, paths.element_dofs[k][jj[0], c[0]])
-                seen = np.einsum("iad,iadq->iaq", N, window.at(dofs))  # N_ai . S_k^-1 at e's four DOFs
-                G[:, :, jj, c] += (self.factor[j][:, None, jj] * (seen @ N[jj, c].T)).real
-        return w0, G.reshape(s * A, s * A), sources
+        return w0
 
-    def increments(self, k: int, w0, G, state):
+    def increments(self, k: int, w0, block: CouplingBlock, state):
         """The stage increments dF (s A, stage-major) of every axle's spring, 0 off the beam. A
         unilateral contact that would pull at a stage leaves the rail there (F = 0, dF = -W, its
         spring's condition dropped) and the others solve without it, until none pulls: the
         global modes' lift-off, stage by stage."""
+        i = k - block.k0
         on = self.paths.on[k].ravel()
         z0 = (state @ self.own.Pz.T).T  # (s, A): the wheels' stage displacements without increments
-        if self.paths.all_on[k]:
-            system = self.springs + G
-            rhs = (z0 - w0 - self.paths.ridge[k]).ravel() - G @ (on * self.W)
-        else:  # an axle off the beam at a stage: its row dF = 0
-            system = np.where(on[:, None], self.springs + G * on[None, :], self.eye)
-            rhs = np.where(on, (z0 - w0 - self.paths.ridge[k]).ravel() - G @ (on * self.W), 0.0)
-        increment = np.linalg.solve(system, rhs)
+        rhs = np.where(on, (z0 - w0 - self.paths.ridge[k]).ravel() - block.held[i], 0.0)
+        increment = block.inverse[i] @ rhs
         if not self.unilateral:
             return increment
+        system = block.system[i]
         lost = np.zeros(on.size, bool)
         while True:
             pulling = on & ~lost & (self.W + increment < 0.0)
@@ -216,20 +271,25 @@ class CollocationMarch:
             increment[keep] = np.linalg.solve(system[np.ix_(keep, keep)],
                                               rhs[keep] - system[np.ix_(keep, np.flatnonzero(lost))] @ increment[lost])
 
-    def end_of_step(self, k: int, u, vel, stage0, sources, increment):
-        """(u, u') at the step's end: the stages loaded by the contact forces F = W + dF."""
-        N = self.paths.N[k]
-        force = self.paths.on[k] * (self.W + increment.reshape(N.shape[:2]))
+    def end_of_step(self, k: int, u, vel, stage0, block: CouplingBlock, increment):
+        """(u, u') at the step's end: the free stages, plus each contact's force F = W + dF times
+        its response on its span (one product where the contacts share their span)."""
+        force = self.paths.on[k].ravel() * (self.W + increment)
         u_new, v_new = u.copy(), self.share * vel
         for j in self.kept:
             u_new += (self.end_u[j] * stage0[j]).real
             v_new += (self.end_v[j] * stage0[j]).real
-            for e, (jj, c) in sources.items():  # each element's forces, on its columns' window
-                window = self.matrices.columns(j, e, self.paths.element_dofs[k][jj[0], c[0]])
-                loaded = window.values @ ((self.loading[j, jj] * force[jj, c]) @ N[jj, c])
-                span = slice(window.lo, window.lo + loaded.size)
-                u_new[span] += (self.end_u[j] * loaded).real
-                v_new[span] += (self.end_v[j] * loaded).real
+        i = k - block.k0
+        length = block.response_u.shape[2]
+        if block.shared[i]:
+            span = slice(block.start[i, 0], block.start[i, 0] + length)
+            u_new[span] += force @ block.response_u[i]
+            v_new[span] += force @ block.response_v[i]
+            return u_new, v_new
+        for c in np.flatnonzero(force):
+            span = slice(block.start[i, c], block.start[i, c] + length)
+            u_new[span] += force[c] * block.response_u[i, c]
+            v_new[span] += force[c] * block.response_v[i, c]
         return u_new, v_new
 
 
@@ -257,11 +317,14 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
     for obs in observers:
         if hasattr(obs, "start"):
             obs.start(u, vel)
+    block = run.block(0)
     for k in range(steps):
+        if k - block.k0 == block.system.shape[0]:
+            block = run.block(k)
         stage0 = run.free_stages(u, vel)
-        w0, G, sources = run.coupling(k, u, stage0)
-        increment = run.increments(k, w0, G, state)
-        u_new, v_new = run.end_of_step(k, u, vel, stage0, sources, increment)
+        w0 = run.free_displacements(k, u, stage0)
+        increment = run.increments(k, w0, block, state)
+        u_new, v_new = run.end_of_step(k, u, vel, stage0, block, increment)
         state = state @ own.Q.T + increment.reshape(-1, A).T @ own.Qf.T
         for obs in observers:
             obs.step(grid[k + 1], run.dt, u, vel, u_new, v_new)
