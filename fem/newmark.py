@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
+import scipy.sparse as sp
 import scipy.sparse.linalg
 from scipy.linalg import lapack
 
@@ -113,8 +114,9 @@ def march(sysm: System, load, dt: float, t_end: float, observers, beta: float, g
     (t1 the step's end).
     Returns the number of steps.
 
-    A step is a handful of whole-vector operations and the banded solve, whose two triangular
-    sweeps are its floor (a chain of dependent rows: 156 us of a 210 us step on 6400 DOFs).
+    A step is one sparse product (:func:`history_matrix`), a handful of whole-vector operations
+    and the banded solve, whose two triangular sweeps are its floor (a chain of dependent rows:
+    156 us of a 210 us step on 6400 DOFs).
     """
     K, M, C = sysm.K, sysm.M, sysm.C
     n = K.shape[0]
@@ -123,6 +125,7 @@ def march(sysm: System, load, dt: float, t_end: float, observers, beta: float, g
     if C is not None:
         Keff = Keff + (1 + alpha) * co.a1 * C
     chol = scipy.linalg.cholesky_banded(to_banded(Keff, BAND), lower=False)
+    H = history_matrix(K, M, C, co, alpha)
     steps = int(np.ceil(t_end / dt - 1e-6))
     load_idx, load_val = load.table(dt * np.arange(steps + 1))
     u, v = (np.zeros(n), np.zeros(n)) if initial is None else (np.array(initial[0]), np.array(initial[1]))
@@ -133,6 +136,7 @@ def march(sysm: System, load, dt: float, t_end: float, observers, beta: float, g
     # initial acceleration: M a(0) = F(0) - K u(0) - C v(0) (zero on DOFs without inertia)
     residual = F_old[:n] if initial is None else F_old[:n] - K @ u - (0.0 if C is None else C @ v)
     acc = _initial_acceleration(M, residual)
+    state = np.concatenate([u, v, acc])  # (u, v, a): H's operand; u, v, acc are views of it
     accelerating = [obs for obs in observers if getattr(obs, "rate", 0) == 2]
     for obs in observers:
         if hasattr(obs, "start"):
@@ -143,28 +147,48 @@ def march(sysm: System, load, dt: float, t_end: float, observers, beta: float, g
         np.add.at(F_new, load_idx[step + 1], load_val[step + 1])
         F_new[n] = 0.0
         Fn = F_new[:n]
-        if alpha == 0.0:  # solve for u_{n+1} directly: one product with M (and C)
-            rhs = Fn + M @ (co.a0 * u + co.a2 * v + co.a3 * acc)
-            if C is not None:
-                rhs += C @ (co.a1 * u + co.a4 * v + co.a5 * acc)
-            u_new, info = lapack.dpbtrs(chol, rhs, lower=0)
+        u, v, acc = state[:n], state[n:2 * n], state[2 * n:]
+        if alpha == 0.0:  # solve for u_{n+1} directly
+            u_new, info = lapack.dpbtrs(chol, Fn + H @ state, lower=0)
             du = u_new - u
         else:
-            rhs = (1 + alpha) * Fn - alpha * F_old[:n] - K @ u + M @ (co.a2 * v + co.a3 * acc)
-            if C is not None:
-                rhs += C @ ((1 + alpha) * (co.a4 * v + co.a5 * acc) + alpha * v)
-            du, info = lapack.dpbtrs(chol, rhs, lower=0)
+            du, info = lapack.dpbtrs(chol, (1 + alpha) * Fn - alpha * F_old[:n] + H @ state, lower=0)
             u_new = u + du
-        a_new = co.a0 * du - co.a2 * v - co.a3 * acc
-        v_new = v + dt * ((1 - gamma) * acc + gamma * a_new)
+        new = np.empty(3 * n)  # a fresh state: an observer may hold the last one's views
+        new[:n] = u_new
+        a_new = new[2 * n:]
+        a_new[:] = co.a0 * du - co.a2 * v - co.a3 * acc
+        v_new = new[n:2 * n]
+        v_new[:] = v + dt * ((1 - gamma) * acc + gamma * a_new)
         for obs in observers:
-            obs.step((step + 1) * dt, dt, u, v, u_new, v_new)
+            obs.step((step + 1) * dt, dt, u, v, new[:n], v_new)
         for obs in accelerating:
             obs.accelerate((step + 1) * dt, dt, a_new)
-        u, v, acc = u_new, v_new, a_new
+        state = new
         F_old[load_idx[step]] = 0.0  # clear the four entries of the older vector, then swap
         F_old, F_new = F_new, F_old
     return steps
+
+
+def history_matrix(K, M, C, co: Coefficients, alpha: float) -> sp.csr_matrix:
+    """The step's right-hand side from its start state s = (u_n, v_n, a_n) as one sparse
+    (n, 3 n) matrix H (the module docstring's terms; scipy's dispatch of a product costs as much
+    as the product itself on a small mesh, so one product a step, not two):
+
+        alpha = 0:  K_eff u_(n+1) = F_(n+1) + H s,
+                    H = [a0 M + a1 C,  a2 M + a4 C,  a3 M + a5 C];
+        otherwise:  K_eff du = (1 + alpha) F_(n+1) - alpha F_n + H s,
+                    H = [-K,  a2 M + ((1 + alpha) a4 + alpha) C,  a3 M + (1 + alpha) a5 C].
+    """
+    if alpha == 0.0:
+        blocks = [co.a0 * M, co.a2 * M, co.a3 * M]
+        damping = (co.a1, co.a4, co.a5)
+    else:
+        blocks = [-K, co.a2 * M, co.a3 * M]
+        damping = (0.0, (1 + alpha) * co.a4 + alpha, (1 + alpha) * co.a5)
+    if C is not None:
+        blocks = [b + d * C if d else b for b, d in zip(blocks, damping)]
+    return sp.hstack(blocks, format="csr")
 
 
 def _initial_acceleration(M, F):

@@ -49,7 +49,7 @@ from scipy.linalg import cholesky_banded, lapack
 from cases.vehicle import Profile
 
 from .assembly import BAND, to_banded
-from .newmark import Coefficients, _initial_acceleration
+from .newmark import Coefficients, _initial_acceleration, history_matrix
 
 
 
@@ -155,7 +155,8 @@ class VehicleMarch:
             Keff = Keff + (1 + alpha) * co.a1 * self.C
         # factored once: every step and every element's contact columns reuse it
         self.chol = cholesky_banded(to_banded(Keff, BAND), lower=False)
-        # a step's products by M and C stay CSR (fem.assembly, beside BAND)
+        # a step's right-hand side from the beam's state (u, u', u''): one CSR product (fem.newmark)
+        self.H = history_matrix(self.K, self.M, self.C, co, alpha)
         self.to_free = sysm.to_free
         # one cache of K_eff^-1's columns per axle: each crosses its own elements
         self.columns = [ContactColumns(self.chol, self.to_free, self.n) for _ in case.load.vehicle.offsets]
@@ -199,12 +200,11 @@ class VehicleMarch:
 
     # -- one step ---------------------------------------------------------------------
     def beam_predictor(self, state, elements, N, loads, old):
-        """du* and the columns Y = K_eff^-1 N_a on the free DOFs, (n, A): ``elements`` and ``N``
-        (A, 4) the axles' at the step's end, ``loads`` their weights there (0 off the beam);
-        ``old`` the same (elements, N, forces W + dF) at the step's start, which HHT's alpha
-        weights."""
-        u, vel, acc = state
-        a, co = self.alpha, self.co
+        """du* and the columns Y = K_eff^-1 N_a on the free DOFs, (n, A): ``state`` the beam's
+        (u, u', u'') stacked (3 n,), ``elements`` and ``N`` (A, 4) the axles' at the step's end,
+        ``loads`` their weights there (0 off the beam); ``old`` the same (elements, N, forces W +
+        dF) at the step's start, which HHT's alpha weights."""
+        a = self.alpha
         if len(elements) == 1:  # one axle (on the beam throughout): its column alone
             Y = (self.columns[0].of(int(elements[0])) @ N[0])[:, None]
         else:
@@ -212,15 +212,12 @@ class VehicleMarch:
             for j, (e, shape) in enumerate(zip(elements, N)):
                 if loads[j]:
                     Y[:, j] = self.columns[j].of(int(e)) @ shape
-        if a == 0.0:  # solve for u_(n+1) itself (fem.newmark's shortcut): one product fewer
-            rhs = self.M @ (co.a0 * u + co.a2 * vel + co.a3 * acc)
-            if self.C is not None:
-                rhs += self.C @ (co.a1 * u + co.a4 * vel + co.a5 * acc)
+        rhs = self.H @ state
+        if a == 0.0:  # solve for u_(n+1) itself (fem.newmark's shortcut)
             u_star, _ = lapack.dpbtrs(self.chol, rhs, lower=0)
-            u_star -= u
+            u_star -= state[:self.n]
             u_star += Y @ loads
             return u_star, Y
-        rhs = self.newmark.history(self.M, self.C, self.K, u, vel, acc, a)
         for e_old, N_old, force_old in zip(*old):
             if force_old:
                 rhs -= a * force_old * self.load_vector(e_old, N_old)
@@ -354,7 +351,7 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
             obs.start(u, vel)
     for k in range(steps):
         now = on[k + 1]
-        du_star, Y = run.beam_predictor((u, vel, acc), elements[k + 1], shape[0][k + 1], W * now,
+        du_star, Y = run.beam_predictor(np.concatenate([u, vel, acc]), elements[k + 1], shape[0][k + 1], W * now,
                                         (elements[k], shape[0][k], (W + increment) * on[k]))
         at = index[k + 1]  # (A, 4)
         N = shape[0][k + 1]
