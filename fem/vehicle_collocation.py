@@ -139,11 +139,12 @@ class CollocationMarch:
     step's end (:meth:`end_of_step`). What the contacts' path alone fixes (the system's matrix
     and each contact's response) is made ahead, a block of steps at a time (:meth:`block`)."""
 
-    # The steps of the first block of couplings, before their spans' length is known.
-    FIRST_BLOCK_STEPS = 64
     # A block of couplings holds about this many bytes (G and the responses on their spans: some
-    # 40 kB a step for one axle on case study 2, whose slowest window spans some 770 DOFs).
+    # 40 kB a step for one axle on case study 2, whose slowest window spans some 770 DOFs), and
+    # at least MIN_BLOCK_STEPS steps (the first block that many: its spans' length is not known
+    # before it is made).
     BLOCK_BYTES = 8 * 2**20
+    MIN_BLOCK_STEPS, MAX_BLOCK_STEPS = 16, 4096
 
     def __init__(self, sysm, element, mesh, case, v: float, grid, stages: int, t_end: float):
         vehicle = case.load.vehicle
@@ -175,7 +176,7 @@ class CollocationMarch:
         self.R = np.kron(self.own.R, np.eye(A))  # axle a's stage j to its stage i (stage-major, like G)
         self.eye = np.eye(stages * A)
         self.springs = self.eye / self.k_c - self.R  # the contact system without the beam's share G
-        self.block_steps = self.FIRST_BLOCK_STEPS  # then as many as BLOCK_BYTES hold (:meth:`block`)
+        self.block_steps = self.MIN_BLOCK_STEPS  # then as many as BLOCK_BYTES hold (:meth:`block`)
 
     def free_stages(self, u, vel) -> list:
         """Vt0_k: the transformed stages without the contact forces."""
@@ -232,10 +233,12 @@ class CollocationMarch:
         # an axle off the beam: no force, no span of its own; it shares the step's first one
         first_on = np.where(on.any(axis=1), start[np.arange(K), on.argmax(axis=1)], 0)
         start = np.where(on, start, first_on[:, None])
-        self.block_steps = int(np.clip(self.BLOCK_BYTES // (8 * C * (C + 2 * length)), 16, 4096))
+        self.block_steps = int(np.clip(self.BLOCK_BYTES // (8 * C * (C + 2 * length)), self.MIN_BLOCK_STEPS,
+                                       self.MAX_BLOCK_STEPS))
         system = np.where(on[:, :, None], self.springs + G * on[:, None, :], self.eye)
         held = np.einsum("kij,kj->ki", G, on * self.W)
-        return CouplingBlock(k0, system, np.linalg.inv(system), held, start, (start == start[:, :1]).all(axis=1), response_u, response_v)
+        shared = (start == start[:, :1]).all(axis=1)
+        return CouplingBlock(k0, system, np.linalg.inv(system), held, start, shared, response_u, response_v)
 
     def free_displacements(self, k: int, u, stage0):
         """w0 (s, A): step k's contact stage displacements without the contact forces,
