@@ -7,7 +7,6 @@ phases the offsets fall on, and the envelope's sampling error against 64 samples
 period. With ``--sweep`` also times the bundled HSLM sweep (100 speeds x 10 trains, 2 workers).
 """
 import dataclasses
-import math
 import sys
 import tempfile
 import time

@@ -1,7 +1,6 @@
 """SIGTERM (a batch scheduler's time limit) on a real sweep: the workers go with it, nothing
 is left half-written, the exit status says so, and the next run resumes to the same numbers."""
 import json
-import os
 import signal
 import subprocess
 import sys

@@ -70,8 +70,7 @@ def test_the_theories_reduce_to_euler_bernoulli_as_area_and_shear_modulus_grow()
 @pytest.mark.parametrize("theory", ["rayleigh", "timoshenko"])
 def test_critical_velocity_is_the_least_phase_velocity_found_by_a_root_finder(theory):
     beam = cases.Beam(**SLAB, theory=theory)
-    J, S, EI, mu = SLAB["mu"] * SLAB["I"] / SLAB["A"], SLAB["shear_coefficient"] * SLAB["G"] * SLAB["A"], \
-        SLAB["E"] * SLAB["I"], SLAB["mu"]
+    J, EI, mu = SLAB["mu"] * SLAB["I"] / SLAB["A"], SLAB["E"] * SLAB["I"], SLAB["mu"]
     for k in (1e7, 1e8, 1e9):
         def speed(log_kappa):
             kappa = math.exp(log_kappa)
