@@ -139,12 +139,13 @@ class CollocationMarch:
     step's end (:meth:`end_of_step`). What the contacts' path alone fixes (the system's matrix
     and each contact's response) is made ahead, a block of steps at a time (:meth:`block`)."""
 
-    # A block of couplings holds about this many bytes (G and the responses on their spans: some
-    # 40 kB a step for one axle on case study 2, whose slowest window spans some 770 DOFs), and
-    # at least MIN_BLOCK_STEPS steps (the first block that many: its spans' length is not known
-    # before it is made).
+    # A block of couplings holds at most this many bytes (G and the responses on their spans: some
+    # 40 kB a step for one axle on case study 2, whose slowest window spans some 770 DOFs), or one
+    # step's if that is more: the first block is one step, since its spans' length is known only
+    # once it is made. (A step's share, (s A)^2 + 2 s A L numbers for windows of L DOFs, is what the
+    # step itself works on: its system and each contact's response.)
     BLOCK_BYTES = 8 * 2**20
-    MIN_BLOCK_STEPS, MAX_BLOCK_STEPS = 16, 4096
+    MAX_BLOCK_STEPS = 4096
 
     def __init__(self, sysm, element, mesh, case, v: float, grid, stages: int, t_end: float):
         vehicle = case.load.vehicle
@@ -176,7 +177,7 @@ class CollocationMarch:
         self.R = np.kron(self.own.R, np.eye(A))  # axle a's stage j to its stage i (stage-major, like G)
         self.eye = np.eye(stages * A)
         self.springs = self.eye / self.k_c - self.R  # the contact system without the beam's share G
-        self.block_steps = self.MIN_BLOCK_STEPS  # then as many as BLOCK_BYTES hold (:meth:`block`)
+        self.block_steps = 1  # then as many as BLOCK_BYTES hold (:meth:`block`)
 
     def free_stages(self, u, vel) -> list:
         """Vt0_k: the transformed stages without the contact forces."""
@@ -233,8 +234,7 @@ class CollocationMarch:
         # an axle off the beam: no force, no span of its own; it shares the step's first one
         first_on = np.where(on.any(axis=1), start[np.arange(K), on.argmax(axis=1)], 0)
         start = np.where(on, start, first_on[:, None])
-        self.block_steps = int(np.clip(self.BLOCK_BYTES // (8 * C * (C + 2 * length)), self.MIN_BLOCK_STEPS,
-                                       self.MAX_BLOCK_STEPS))
+        self.block_steps = int(np.clip(self.BLOCK_BYTES // (8 * C * (C + 2 * length)), 1, self.MAX_BLOCK_STEPS))
         system = np.where(on[:, :, None], self.springs + G * on[:, None, :], self.eye)
         held = np.einsum("kij,kj->ki", G, on * self.W)
         shared = (start == start[:, :1]).all(axis=1)
