@@ -163,6 +163,31 @@ def test_hht_dissipates_and_options_run():
         assert np.all(np.isfinite(res.w)) and res.w.max() > 0
 
 
+@pytest.mark.parametrize("alpha", [0.0, -0.1])
+def test_the_stacked_history_matrix_is_the_newmark_step_s_right_hand_side_term_by_term(alpha):
+    """fem.newmark.history_matrix times the stacked state (u, v, a) is the module docstring's
+    right-hand side written out term by term: for alpha = 0, M (a0 u + a2 v + a3 a) + C (a1 u +
+    a4 v + a5 a); otherwise -K u + M (a2 v + a3 a) + C ((1 + alpha)(a4 v + a5 a) + alpha v)."""
+    from fem.newmark import Coefficients, hht_parameters, history_matrix
+    case = make_case([(20.0, 1e6), (10.0, 4e6)], P=P, v=80.0, damping={"c": 3e4})
+    sysm = assembly.system(case, meshing.build(case, 0.5))
+    K, M, C = sysm.K, sysm.M, sysm.C
+    assert C is not None
+    beta, gamma = hht_parameters(alpha)
+    co = Coefficients.of(beta, gamma, 2e-4)
+    u, v, a = np.random.default_rng(7).standard_normal((3, K.shape[0]))
+    if alpha == 0.0:
+        expected = M @ (co.a0 * u + co.a2 * v + co.a3 * a) + C @ (co.a1 * u + co.a4 * v + co.a5 * a)
+    else:
+        expected = -(K @ u) + M @ (co.a2 * v + co.a3 * a) + C @ ((1 + alpha) * (co.a4 * v + co.a5 * a) + alpha * v)
+    got = history_matrix(K, M, C, co, alpha) @ np.concatenate([u, v, a])
+    assert np.abs(got - expected).max() <= 1e-12 * np.abs(expected).max()
+    undamped = history_matrix(K, M, None, co, alpha) @ np.concatenate([u, v, a])
+    assert np.abs(undamped - (expected - (C @ (co.a1 * u + co.a4 * v + co.a5 * a) if alpha == 0.0 else
+                                           C @ ((1 + alpha) * (co.a4 * v + co.a5 * a) + alpha * v)))).max() \
+        <= 1e-12 * np.abs(expected).max()
+
+
 def test_shape_functions_interpolate_cubics_exactly():
     h = 0.7
     s = np.linspace(0, h, 9)
