@@ -200,10 +200,11 @@ class VehicleMarch:
 
     # -- one step ---------------------------------------------------------------------
     def beam_predictor(self, state, elements, N, loads, old):
-        """du* and the columns Y = K_eff^-1 N_a on the free DOFs, (n, A): ``state`` the beam's
-        (u, u', u'') stacked (3 n,), ``elements`` and ``N`` (A, 4) the axles' at the step's end,
-        ``loads`` their weights there (0 off the beam); ``old`` the same (elements, N, forces W +
-        dF) at the step's start, which HHT's alpha weights."""
+        """u* = u_n + du*, the beam's u_(n+1) with every increment 0, and the columns Y = K_eff^-1
+        N_a on the free DOFs, (n, A): ``state`` the beam's (u, u', u'') stacked (3 n,),
+        ``elements`` and ``N`` (A, 4) the axles' at the step's end, ``loads`` their weights there
+        (0 off the beam); ``old`` the same (elements, N, forces W + dF) at the step's start, which
+        HHT's alpha weights."""
         a = self.alpha
         if len(elements) == 1:  # one axle (on the beam throughout): its column alone
             Y = (self.columns[0].of(int(elements[0])) @ N[0])[:, None]
@@ -215,14 +216,15 @@ class VehicleMarch:
         rhs = self.H @ state
         if a == 0.0:  # solve for u_(n+1) itself (fem.newmark's shortcut)
             u_star, _ = lapack.dpbtrs(self.chol, rhs, lower=0)
-            u_star -= state[:self.n]
-            u_star += Y @ loads
+            u_star += Y.dot(loads)  # (dot: a small product's dispatch is a third of @'s)
             return u_star, Y
         for e_old, N_old, force_old in zip(*old):
             if force_old:
                 rhs -= a * force_old * self.load_vector(e_old, N_old)
         du, _ = lapack.dpbtrs(self.chol, rhs, lower=0)
-        return du + (1 + a) * (Y @ loads), Y
+        du += (1 + a) * Y.dot(loads)
+        du += state[:self.n]
+        return du, Y
 
     def springs(self, w_c, coupling, ridge, own, increment_old, on):
         """The axles' increments dF through their contact springs and their vehicles' states
@@ -351,26 +353,25 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
             obs.start(u, vel)
     for k in range(steps):
         now = on[k + 1]
-        du_star, Y = run.beam_predictor(np.concatenate([u, vel, acc]), elements[k + 1], shape[0][k + 1], W * now,
-                                        (elements[k], shape[0][k], (W + increment) * on[k]))
+        u_loc, Y = run.beam_predictor(np.concatenate([u, vel, acc]), elements[k + 1], shape[0][k + 1], W * now,
+                                      (elements[k], shape[0][k], (W + increment) * on[k]))
         at = index[k + 1]  # (A, 4)
         N = shape[0][k + 1]
-        u_loc = u + du_star
         if not vehicle.rigid:
             # w_c and contact a's deflection per unit increment at c, (1 + alpha) N_a . y_c (0 off the beam)
-            w_c = (N * u_loc[at]).sum(axis=1) * now
-            coupling = (1 + a) * (N[:, :, None] * Y[at]).sum(axis=1)
+            w_c = (N[:, None, :] @ u_loc[at][:, :, None])[:, 0, 0] * now
+            coupling = (1 + a) * (N[:, None, :] @ Y[at])[:, 0, :]
             increment, own = run.springs(w_c, coupling, ridge[0][k + 1] * now, own, increment * on[k], now)
             wheel, body_z, body_a = own[:, own_n - 1], own[:, 0], own[:, 2 * own_n]
         else:  # one axle (cases.vehicle refuses a train of rigid contacts)
             at0, N0, g0 = at[0], N[0], (1 + a) * Y[at[0], 0]
-            du_loc, u0, v0, a0 = du_star[at0], u[at0], vel[at0], acc[at0]
-            w_c = Affine(N0 @ (u0 + du_loc), N0 @ g0)
+            u0, v0, a0, u_at = u[at0], vel[at0], acc[at0], u_loc[at0]
+            du_loc = u_at - u0
+            w_c = Affine(N0 @ u_at, N0 @ g0)
             a_star = co.a0 * du_loc - co.a2 * v0 - co.a3 * a0
             v_star = v0 + dt * ((1 - gamma) * a0 + gamma * a_star)
             N1, N2 = shape[1][k + 1, 0], shape[2][k + 1, 0]
-            beam = {"w": w_c, "slope": Affine(N1 @ (u0 + du_loc), N1 @ g0),
-                    "curvature": Affine(N2 @ (u0 + du_loc), N2 @ g0),
+            beam = {"w": w_c, "slope": Affine(N1 @ u_at, N1 @ g0), "curvature": Affine(N2 @ u_at, N2 @ g0),
                     "w_dot": Affine(N0 @ v_star, co.a1 * (N0 @ g0)),
                     "slope_dot": Affine(N1 @ v_star, co.a1 * (N1 @ g0)),
                     "w_ddot": Affine(N0 @ a_star, co.a0 * (N0 @ g0))}
@@ -384,7 +385,7 @@ def march(sysm, element, mesh, case, v: float, dt: float, t_end: float, observer
             increment = np.array([increment_new])
             wheel = np.array([wheel_z])
             body_z, body_a = (own[:, 0], own[:, 2 * own_n]) if own_n else (wheel, -increment / vehicle.m_wheel)
-        u_new = u_loc + (1 + a) * (Y @ increment)
+        u_new = u_loc + (1 + a) * Y.dot(increment)
         a_new = newmark.acceleration(u_new, u, vel, acc)
         v_new = vel + dt * ((1 - gamma) * acc + gamma * a_new)
         for obs in observers:
