@@ -144,7 +144,9 @@ v = 200.0
 positions = [-1.0, 8.0]
 [report]
 steady_entry = -75.0
-""")
+[numerics.fem]
+estimate = false
+""")  # the FE's own estimate (a second run's worth) is not what this report is read for
     path = tmp_path / "moving.toml"
     path.write_text(text)
     assert main(["report", str(path), "--out", str(tmp_path / "rep")]) == 0
