@@ -24,8 +24,9 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 # Long convergence and agreement studies, run by the second test command (``-m slow``; the
 # README says what each command covers): each is a (module, test name[, parameter id prefix]),
-# with its measured duration on 2 busy cores. Together about 550 s of worker time (2026-12-24;
-# three FE runs at the resolution their truths need: 2026-12-25).
+# with its measured duration on 2 busy cores. Together about 880 s of worker time (2026-12-24;
+# three FE runs at the resolution their truths need, and from the first command's 920 tests its
+# longest studies, 330 s of its 1100 s of worker time: 2026-12-25).
 SLOW = {
     ("test_vehicles", "test_a_unilateral_wheel_flies_freely_where_it_loses_contact_and_else_is_the_bilateral_one",
      "fem-"): 43,
@@ -39,11 +40,20 @@ SLOW = {
     ("test_properties", "test_a_drawn_graded_segment_s_staircase_converges_at_second_order"): 10,
     ("test_properties", "test_methods_agree_on_two_segment_cases"): 53,
     ("test_properties", "test_a_drawn_graded_segment_by_global_modes_is_the_fe_s"): 14,
-    ("test_estimates", "test_own_estimate_bounds_the_true_error_within_a_factor_10", "train_case_study_2-"): 95,
-    ("test_estimates", "test_own_estimate_bounds_the_true_error_within_a_factor_10", "design_bridge_approach-"): 34,
+    # every shipped run's estimates against their truths (the train's and the graded case's 95 and
+    # 34 s, the other cases' 150 s together, case study 1 the longest at 44 s)
+    ("test_estimates", "test_own_estimate_bounds_the_true_error_within_a_factor_10"): 280,
     ("test_spectrum", "test_study_outputs"): 12,
     ("test_sweep", "test_a_vehicle_sweep_keeps_each_tracks_contact_force_as_the_fe_carries_it"): 32,
     ("test_transition", "test_the_global_modes_estimate_covers_the_staircase_against_a_finer_one"): 5,
+    ("test_vehicles", "test_on_case_study_2_global_modes_and_fem_carry_the_vehicle_alike"): 72,
+    ("test_fem", "test_collocation_of_a_moving_force_converges_to_the_mesh_s_limit_and_beats_newmark_at_its_step"): 24,
+    ("test_global_modes", "test_against_50_digit_continuity_determinant"): 26,
+    ("test_vehicles", "test_inside_the_unstable_zone_the_fe_run_grows_at_the_characteristic_roots_rate"): 18,
+    ("test_vehicles", "test_both_fe_integrators_carry_a_vehicle_on_a_contact_spring_as_the_global_modes_do",
+     "newmark"): 14,
+    ("test_transition", "test_a_graded_zone_shrinking_to_nothing_converges_to_the_sudden_jump", "fem-"): 11,
+    ("test_rates", "test_global_modes_and_the_fem_give_the_same_velocity_envelope_of_a_train"): 14,
 }
 
 
