@@ -133,9 +133,11 @@ class LengthStudy(study.Study):
         return out
 
     def items(self, case: Case, settings: dict) -> list:
-        # the longest first: the slowest items start while the others fill the workers
-        return [[f, entry, zeta, length] for length in reversed(settings["lengths"])
-                for f, entry, zeta in self.rows(case, settings)]
+        # the longest first: the slowest items start while the others fill the workers; within a
+        # length the fastest first, whose default modes (the most) the slower rows of its
+        # damping then take truncated (global_modes.kept_modes) instead of finding more again
+        rows = sorted(self.rows(case, settings), key=lambda row: -row[0])
+        return [[f, entry, zeta, length] for length in reversed(settings["lengths"]) for f, entry, zeta in rows]
 
     compute = staticmethod(compute)
 
