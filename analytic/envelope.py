@@ -379,7 +379,7 @@ UNIT_BLOCK_BYTES = 64e6
 
 
 def train_snapshots(modes: modal.ModeSet, case: Case, v: float, x, times, static: bool = True,
-                    estimate: bool = False):
+                    estimate: bool = False, phi=None):
     """w (len(times), len(x)) of the case's train at its snapshot times (the leading axle's
     entry at 0), as :func:`analytic.modal.field` gives one force's; with ``estimate`` also its
     truncation estimate: (w, estimate, error).
@@ -406,6 +406,8 @@ def train_snapshots(modes: modal.ModeSet, case: Case, v: float, x, times, static
         s from the leading axle's entry.
     static, estimate : bool
         As :func:`analytic.modal.field`.
+    phi : ndarray, optional
+        As :func:`analytic.modal.field`.
 
     Returns
     -------
@@ -428,7 +430,7 @@ def train_snapshots(modes: modal.ModeSet, case: Case, v: float, x, times, static
             dt, phi, m0 = grid
             Q = unit_coordinates(modes, unit, v, dt, phi, m0 + lo, m0 + hi - 1)[0]
         q += weights[:, lo:hi] @ Q
-    phi_x = modes.shapes(x)
+    phi_x = modes.shapes(x) if phi is None else phi
     w = [q[:, :n] @ phi_x[:n] for n in levels]
     if static:
         on = np.flatnonzero(unique <= unit.load_exit_time * unit.load.v / v * (1 + 1e-12))

@@ -683,7 +683,8 @@ class GlobalModes(Method):
 
         def solve(stepped):
             found = kept_modes(prepared, stepped, count)
-            w, change, error = field(found.modes, stepped, run.v, x, times, static=static, estimate=True)
+            w, change, error = field(found.modes, stepped, run.v, x, times, static=static, estimate=True,
+                                     phi=kept_shapes(prepared, stepped, found.modes, x))  # every speed's points
             return w, error, found.n_below_kmax
 
         (w, error, below), numerics, warnings = self._graded(case, run.v, options, solve)

@@ -327,7 +327,7 @@ TRUNCATION_SAFETY = 2.0
 
 
 def field(modes: ModeSet, case: Case, v: float, x, times, static: bool = True,
-          estimate: bool = False, green=None):
+          estimate: bool = False, green=None, phi=None):
     """w(x, t), (len(times), len(x)), by eqs (4), (8), with the quasi-static correction.
 
     With ``static`` the retained modes' static part is replaced by the exact static
@@ -357,6 +357,8 @@ def field(modes: ModeSet, case: Case, v: float, x, times, static: bool = True,
         Whether the truncation estimate and its error field are returned too.
     green : callable, optional
         The static solution, ``green(case, x_load, x)``; default :func:`analytic.statics.green`.
+    phi : ndarray, optional
+        ``modes.shapes(x)``, if the caller keeps them (``analytic.global_modes.kept_shapes``).
 
     Returns
     -------
@@ -366,7 +368,7 @@ def field(modes: ModeSet, case: Case, v: float, x, times, static: bool = True,
         Only with ``estimate``.
     """
     x = np.asarray(x, float)
-    phi = modes.shapes(x)
+    phi = modes.shapes(x) if phi is None else phi
     q = coordinates(modes, case, v, times)
     counts = [modes.count, max(1, modes.count // 2), max(1, modes.count // 4)] if estimate else [modes.count]
     w = [q[:n].T @ phi[:n] for n in counts]
