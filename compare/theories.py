@@ -79,10 +79,14 @@ class Theories(study.Study):
                 "runs": [[run.v, list(run.positions)] for run in methods.runs_for(case)]}
 
     def items(self, case: Case, settings: dict) -> list:
+        # within a theory the fastest run first: its default modes (the most) the slower runs
+        # then take truncated (global_modes.kept_modes) instead of finding more again
+        fastest_first = sorted(range(len(settings["runs"])), key=lambda index: -settings["runs"][index][0])
         out = []
         for theory in settings["theories"]:
             beam_case = under(case, theory)
-            for index, (v, _) in enumerate(settings["runs"]):
+            for index in fastest_first:
+                v = settings["runs"][index][0]
                 out += [[theory, index, name] for name in METHODS
                         if methods.get(name).applicable(beam_case, v) is None]
         return out
