@@ -576,16 +576,25 @@ def kept_modes(prepared, case: Case, modes: int) -> Modes:
     return have if have.omega.size == modes else have.truncated(modes)
 
 
+# Shapes kept in a preparation hold at most this share of the memory budget each: the registry
+# keeps 16 stores (compare.methods.PREPARED_KEPT), so that what they keep together stays within
+# it; larger ones are made for every call, as a fresh call makes them (the same numbers).
+KEPT_SHAPES_SHARE = 1.0 / 16
+
+
 def kept_shapes(prepared, case: Case, modes: modal.ModeSet, x: np.ndarray) -> np.ndarray:
     """modes.shapes(x), kept in the preparation by the points and what the modes depend on:
     found once for the most modes asked, fewer being its first rows (each row is its own
-    mode's, so the numbers are those of a fresh call)."""
+    mode's, so the numbers are those of a fresh call); not kept above KEPT_SHAPES_SHARE of the
+    memory budget."""
     key = ("shapes", case.beam, case.foundation, case.supports, case.damping, x.tobytes())
     have = prepared.stored(key)
-    if have is None or have.shape[0] < modes.count:
-        have = modes.shapes(x)
+    if have is not None and have.shape[0] >= modes.count:
+        return have[:modes.count]
+    have = modes.shapes(x)
+    if have.nbytes <= KEPT_SHAPES_SHARE * budget.budget_bytes():
         prepared.replace_kept(key, have)
-    return have[:modes.count]
+    return have
 
 
 def unit_solves(prepared, stepped: Case, count: int, case: Case, v: float) -> dict:

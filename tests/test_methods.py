@@ -132,6 +132,28 @@ def test_fewer_modes_at_a_slower_speed_are_the_first_modes_of_the_preparation_s_
     assert prepared.numerics["modes"] < ready.run(300.0, [0.0]).numerics["modes"]
 
 
+def test_shapes_over_their_share_of_the_memory_budget_are_not_kept_and_the_runs_are_the_same(monkeypatch):
+    """A preparation keeps a run's shapes at its points (global_modes.kept_shapes) only below
+    KEPT_SHAPES_SHARE of the memory budget: above it, none is kept, and two speeds on one
+    preparation still equal one-call solves, whose shapes are made afresh."""
+    from analytic import global_modes
+    gm = methods.get("global-modes")
+    positions = (-10.0, 3.0)
+
+    def shapes_kept(ready):
+        return [key for key in ready._store if key[0] == "shapes"]
+
+    kept = gm.prepare(SHORT[False], {})
+    kept.run(PREPARED_SPEEDS[0], positions)
+    assert shapes_kept(kept)  # below the share: kept
+    monkeypatch.setattr(global_modes, "KEPT_SHAPES_SHARE", 0.0)
+    ready = gm.prepare(SHORT[False], {})
+    for v in PREPARED_SPEEDS:
+        prepared, one_call = ready.run(v, positions), gm.solve(SHORT[False], cases.Run(v, positions), {})
+        assert np.array_equal(prepared.w, one_call.w) and prepared.convergence == one_call.convergence
+    assert not shapes_kept(ready)
+
+
 def test_the_registry_keeps_one_preparation_per_case_and_options():
     first = methods.prepare(JUMP, "global-modes", {"points": 51})
     assert methods.prepare(JUMP, "global-modes", {"points": 51}) is first
